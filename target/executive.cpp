@@ -1,0 +1,47 @@
+// The two rate groups of docs/wcet.md (flight code: no heap, exceptions,
+// RTTI, recursion or libm).
+#include "target/executive.hpp"
+
+namespace jezero::target {
+
+void GncTask::activate(std::int32_t altitude_cm, GncCommand& out) {
+  ++cycle_;
+  const std::uint8_t* frame_t = frames_[current_];
+  const std::uint8_t* frame_prev = first_ && !hold_ ? frame_t : frames_[current_ ^ 1U];
+  FeaturesMessage& msg = links_.features.back();
+  msg.cycle = cycle_;
+  msg.agent = gen::gnc_step(frame_t, frame_prev, altitude_cm, msg.features, out.actions_q15);
+  out.cycle = cycle_;
+  out.agent = msg.agent;
+  links_.features.publish();
+  if (!hold_) current_ ^= 1U;  // this frame is the next activation's previous one
+  first_ = false;
+
+  if (links_.decision.take()) {
+    last_decision_ = links_.decision.front();
+    decision_valid_ = true;
+  }
+  out.decision_valid = decision_valid_;
+  out.attack = decision_valid_ && last_decision_.attack;
+  out.p_attack_q15 = decision_valid_ ? last_decision_.p_attack_q15 : std::int16_t{0};
+  out.decision_age = decision_valid_ ? cycle_ - last_decision_.cycle : 0U;
+}
+
+bool MonitorTask::activate() {
+  if (!links_.features.take()) {
+    ++idle_;
+    return false;
+  }
+  const FeaturesMessage& in = links_.features.front();
+  if (last_cycle_ != 0 && in.cycle > last_cycle_ + 1U) skipped_ += in.cycle - last_cycle_ - 1U;
+  last_cycle_ = in.cycle;
+  DecisionMessage& d = links_.decision.back();
+  d.cycle = in.cycle;
+  d.status = gen::monitor_step(in.agent, in.features, d.shap, &d.p_attack_q15, &d.attack);
+  last_ = d;
+  links_.decision.publish();
+  ++judged_;
+  return true;
+}
+
+}  // namespace jezero::target

@@ -1,0 +1,108 @@
+#pragma once
+// The flight executive (docs/wcet.md): two rate groups, one per core, each
+// a passive component the platform activates once per control period.
+//   GncTask (core 0): the newest camera frame and the one before, the agent
+//     for the altitude, extractor and actor head (generated gnc_step); hands
+//     the agent and its 16 features to the monitor.
+//   MonitorTask (core 1): DeepSHAP of that agent's head and the LSTM detector
+//     (generated monitor_step) on the newest features; hands the decision
+//     back, which the GNC task reports with its next command.
+// The two exchange data only through Handover (wait-free, no lock), so a
+// slow or stopped monitor never delays the thrust command. Every buffer is
+// a fixed array sized by the generated constants; the objects are meant to
+// be defined statically, one of each per program (the generated arenas are
+// per task, the steps are not reentrant). Compiled together with the
+// generated sources of one bundle (their folder on the include path).
+// Flight rules: no heap, no exceptions, no RTTI, no recursion, no libm.
+#include <cstdint>
+
+#include "jezero_flight.hpp"
+#include "target/handover.hpp"
+
+namespace jezero::target {
+
+namespace gen = jezero::generated;
+
+// GNC -> monitor: what the monitor explains.
+struct FeaturesMessage {
+  std::uint32_t cycle = 0;  // GNC activation it came from (1, 2, ...)
+  std::int32_t agent = 0;   // 1..kAgents
+  std::int16_t features[gen::kFeatures] = {};
+};
+
+// Monitor -> GNC: the attack decision on one FeaturesMessage.
+struct DecisionMessage {
+  std::uint32_t cycle = 0;        // GNC activation whose features were judged
+  std::int32_t status = 0;        // monitor_step's: 0, or kErrBadAgent
+  std::int16_t p_attack_q15 = 0;  // P(attack), Q15
+  bool attack = false;            // p_attack above the bundle's threshold
+  std::int16_t shap[gen::kActions * gen::kFeatures] = {};  // Q(kShapFrac), for telemetry
+};
+
+// The two hand-overs, shared by the tasks (define it statically).
+struct Links {
+  Handover<FeaturesMessage> features;
+  Handover<DecisionMessage> decision;
+};
+
+// What one GNC activation commands and reports.
+struct GncCommand {
+  std::uint32_t cycle = 0;
+  std::int32_t agent = 0;
+  std::int16_t actions_q15[gen::kActions] = {};  // [-1, 1] at Q15 (docs/codegen.md thrust map)
+  // The newest decision the monitor has handed back (valid once one exists).
+  bool decision_valid = false;
+  bool attack = false;
+  std::int16_t p_attack_q15 = 0;
+  std::uint32_t decision_age = 0;  // activations since the judged features (1 = last cycle's)
+};
+
+class GncTask {
+ public:
+  explicit GncTask(Links& links) : links_(links) {}
+  // The buffer the camera fills (HWC RGB, kFrameBytes) before the next
+  // activation; the frame before it is kept by the task.
+  std::uint8_t* camera_frame() { return frames_[current_]; }
+  // For harnesses that replay recorded pairs: the previous frame's buffer.
+  std::uint8_t* previous_frame() { return frames_[current_ ^ 1U]; }
+  // One control period. On the first activation the previous frame is the
+  // current one (the simulator's episode start does the same).
+  void activate(std::int32_t altitude_cm, GncCommand& out);
+  // Harness support: forget the frame history (next activation is a first).
+  void restart() { first_ = true; }
+  // For replaying recorded pairs: the next activation uses both buffers as
+  // they are and does not rotate them afterwards.
+  void hold_frames(bool hold) { hold_ = hold; }
+
+ private:
+  Links& links_;
+  std::uint8_t frames_[2][gen::kFrameBytes] = {};
+  std::uint32_t current_ = 0;
+  std::uint32_t cycle_ = 0;
+  bool first_ = true;
+  bool hold_ = false;
+  DecisionMessage last_decision_{};
+  bool decision_valid_ = false;
+};
+
+class MonitorTask {
+ public:
+  explicit MonitorTask(Links& links) : links_(links) {}
+  // One monitor period: when the GNC task has handed over new features,
+  // explain and judge them and hand the decision back (true); otherwise
+  // nothing to do (false, counted as idle).
+  bool activate();
+  std::uint32_t judged() const { return judged_; }
+  std::uint32_t idle() const { return idle_; }
+  // Cycles the GNC task ran that the monitor never judged (it fell behind).
+  std::uint32_t skipped() const { return skipped_; }
+  const DecisionMessage& last() const { return last_; }
+
+ private:
+  Links& links_;
+  DecisionMessage last_{};
+  std::uint32_t last_cycle_ = 0;
+  std::uint32_t judged_ = 0, idle_ = 0, skipped_ = 0;
+};
+
+}  // namespace jezero::target

@@ -1,0 +1,138 @@
+// The flight executive (target/executive.hpp) with the golden tiny-random
+// code: the hand-over's semantics, alone and across two threads, and the
+// two tasks against direct calls of the generated steps.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstring>
+#include <thread>
+
+#include "common/rng.hpp"
+#include "target/executive.hpp"
+
+namespace jezero::target {
+namespace {
+
+namespace gen = jezero::generated;
+
+TEST(Handover, TakeSeesOnlyNewValuesAndTheLatest) {
+  Handover<int> h;
+  EXPECT_FALSE(h.take());
+  h.back() = 7;
+  h.publish();
+  ASSERT_TRUE(h.take());
+  EXPECT_EQ(h.front(), 7);
+  EXPECT_FALSE(h.take());
+  EXPECT_EQ(h.front(), 7);  // kept until the next take
+  h.back() = 8;
+  h.publish();
+  h.back() = 9;
+  h.publish();  // 8 is overwritten: the consumer wants the newest
+  ASSERT_TRUE(h.take());
+  EXPECT_EQ(h.front(), 9);
+  EXPECT_FALSE(h.take());
+}
+
+struct Block {
+  std::uint32_t seq = 0;
+  std::uint32_t words[61] = {};  // all equal to seq: a torn read shows
+};
+
+TEST(Handover, TwoThreadsNeverTearAndNeverGoBack) {
+  Handover<Block> h;
+  constexpr std::uint32_t kLast = 200000;
+  std::atomic<bool> done{false};
+  std::thread producer([&] {
+    for (std::uint32_t s = 1; s <= kLast; ++s) {
+      Block& b = h.back();
+      b.seq = s;
+      for (auto& w : b.words) w = s;
+      h.publish();
+    }
+    done = true;
+  });
+  std::uint32_t last = 0, torn = 0, backwards = 0, seen = 0;
+  for (;;) {
+    const bool finished = done.load();
+    if (!h.take()) {
+      if (finished) break;  // every publish happened before this failed take
+      continue;
+    }
+    const Block& b = h.front();
+    for (auto w : b.words) torn += w != b.seq;
+    backwards += b.seq <= last;
+    last = b.seq;
+    ++seen;
+  }
+  producer.join();
+  EXPECT_EQ(torn, 0u);
+  EXPECT_EQ(backwards, 0u);
+  EXPECT_GT(seen, 0u);
+  EXPECT_EQ(last, kLast);  // the final value always arrives
+}
+
+void random_frame(Rng& rng, std::uint8_t* f) {
+  for (int i = 0; i < gen::kFrameBytes; ++i) f[i] = static_cast<std::uint8_t>(rng.next() >> 56);
+}
+
+// One of each, defined statically as on the target.
+Links g_links;
+GncTask g_gnc(g_links);
+MonitorTask g_monitor(g_links);
+
+TEST(Executive, TasksMatchTheGeneratedStepsAndHandOver) {
+  Rng rng(81);
+  std::uint8_t f0[gen::kFrameBytes], f1[gen::kFrameBytes];
+  random_frame(rng, f0);
+  random_frame(rng, f1);
+  const std::int32_t alt[2] = {100000, 1000};  // agent 1, then agent 3
+
+  // First activation: the previous frame is the current one.
+  std::memcpy(g_gnc.camera_frame(), f0, sizeof f0);
+  GncCommand c1;
+  g_gnc.activate(alt[0], c1);
+  std::int16_t feat[gen::kFeatures], act[gen::kActions];
+  EXPECT_EQ(c1.agent, gen::gnc_step(f0, f0, alt[0], feat, act));
+  EXPECT_EQ(c1.agent, 1);
+  EXPECT_EQ(c1.cycle, 1u);
+  EXPECT_EQ(std::memcmp(c1.actions_q15, act, sizeof act), 0);
+  EXPECT_FALSE(c1.decision_valid);
+
+  // The monitor judges cycle 1's features exactly as monitor_step does.
+  ASSERT_TRUE(g_monitor.activate());
+  std::int16_t shap[gen::kActions * gen::kFeatures], p = 0;
+  bool attack = false;
+  EXPECT_EQ(gen::monitor_step(1, feat, shap, &p, &attack), 0);
+  EXPECT_EQ(g_monitor.last().cycle, 1u);
+  EXPECT_EQ(g_monitor.last().p_attack_q15, p);
+  EXPECT_EQ(g_monitor.last().attack, attack);
+  EXPECT_EQ(std::memcmp(g_monitor.last().shap, shap, sizeof shap), 0);
+  EXPECT_FALSE(g_monitor.activate());  // nothing new
+  EXPECT_EQ(g_monitor.idle(), 1u);
+
+  // Second activation: f1 now, f0 before it; last cycle's decision arrives.
+  std::memcpy(g_gnc.camera_frame(), f1, sizeof f1);
+  GncCommand c2;
+  g_gnc.activate(alt[1], c2);
+  EXPECT_EQ(c2.agent, gen::gnc_step(f1, f0, alt[1], feat, act));
+  EXPECT_EQ(c2.agent, 3);
+  EXPECT_EQ(std::memcmp(c2.actions_q15, act, sizeof act), 0);
+  EXPECT_TRUE(c2.decision_valid);
+  EXPECT_EQ(c2.decision_age, 1u);
+  EXPECT_EQ(c2.p_attack_q15, p);
+
+  // The GNC task runs on while the monitor is stopped: it never waits, and
+  // the monitor then judges only the newest features and counts the rest.
+  GncCommand c3;
+  g_gnc.activate(alt[1], c3);
+  g_gnc.activate(alt[1], c3);
+  EXPECT_EQ(c3.cycle, 4u);
+  EXPECT_EQ(c3.decision_age, 3u);  // still cycle 1's decision
+  ASSERT_TRUE(g_monitor.activate());
+  EXPECT_EQ(g_monitor.last().cycle, 4u);
+  EXPECT_EQ(g_monitor.skipped(), 2u);  // cycles 2 and 3
+  EXPECT_EQ(g_monitor.judged(), 2u);
+}
+
+}  // namespace
+}  // namespace jezero::target
