@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "app/bench_infer.hpp"
 #include "app/commands.hpp"
 #include "common/atomic_file.hpp"
 #include "sim/baseline_controller.hpp"
@@ -101,6 +102,7 @@ void register_bench(CLI::App& app) {
   s->add_option("--core", o->core, "core to pin to (-1: no pinning)")->capture_default_str();
   s->add_option("--json", o->json, "also write the figures to this JSON file");
   s->callback([o] { run_bench_sim(*o); });
+  register_bench_infer(*bench);
 }
 
 }  // namespace jezero::app

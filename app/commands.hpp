@@ -14,5 +14,6 @@ void register_explain(CLI::App& app);
 void register_codegen(CLI::App& app);
 void register_train(CLI::App& app);
 void register_eval(CLI::App& app);
+void register_wcet(CLI::App& app);
 
 }  // namespace jezero::app
