@@ -1,0 +1,225 @@
+// The verifier's parts on hand-made inputs: the stand-in attack, the
+// campaign plan and its split, the report's aggregates and criteria, and the
+// flight library built from the golden tiny-fixture sources, which must give
+// the bits of the same sources linked statically.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "common/rng.hpp"
+#include "jezero_flight.hpp"
+#include "verify/attack.hpp"
+#include "verify/campaign.hpp"
+#include "verify/flight_library.hpp"
+#include "verify/report.hpp"
+
+namespace jezero::verify {
+namespace {
+
+TEST(Attack, SignNoiseMovesEveryValueByEpsAndClips) {
+  std::vector<std::uint8_t> t{0, 2, 100, 253, 255}, prev{128, 128, 128, 128, 128};
+  const std::vector<std::uint8_t> t0 = t, prev0 = prev;
+  attack_frames({AttackKind::kSignNoise, 5.0}, 42, 3, t, prev);
+  const std::vector<std::vector<int>> allowed{{0, 5}, {0, 7}, {95, 105}, {248, 255}, {250, 255}};
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    EXPECT_TRUE(t[i] == allowed[i][0] || t[i] == allowed[i][1]) << i << ": " << int(t[i]);
+    EXPECT_TRUE(prev[i] == 123 || prev[i] == 133) << i;
+  }
+  // Deterministic in (seed, step), different across steps.
+  std::vector<std::uint8_t> t2 = t0, p2 = prev0;
+  attack_frames({AttackKind::kSignNoise, 5.0}, 42, 3, t2, p2);
+  EXPECT_EQ(t2, t);
+  EXPECT_EQ(p2, prev);
+  std::vector<std::uint8_t> big(256, 128), big2(256, 128), q(256, 128), q2(256, 128);
+  attack_frames({AttackKind::kSignNoise, 5.0}, 42, 3, big, q);
+  attack_frames({AttackKind::kSignNoise, 5.0}, 42, 4, big2, q2);
+  EXPECT_NE(big, big2);
+}
+
+TEST(Attack, NoneLeavesFrames) {
+  std::vector<std::uint8_t> t{1, 2, 3}, prev{4, 5, 6};
+  attack_frames({AttackKind::kNone, 5.0}, 1, 0, t, prev);
+  EXPECT_EQ(t, (std::vector<std::uint8_t>{1, 2, 3}));
+  EXPECT_EQ(prev, (std::vector<std::uint8_t>{4, 5, 6}));
+  EXPECT_EQ(attack_kind_from_string("sign-noise"), AttackKind::kSignNoise);
+  EXPECT_THROW(attack_kind_from_string("fgsm?"), std::invalid_argument);
+}
+
+TEST(Campaign, PlanFliesEverySeedWithBothPilots) {
+  CampaignPlan p;
+  p.first_seed = 10;
+  p.episodes = 3;
+  p.attacked_episodes = 2;
+  p.eps_255 = {1, 5};
+  const auto runs = plan_runs(p);
+  ASSERT_EQ(runs.size(), 10u);
+  for (std::size_t i = 0; i < runs.size(); ++i) EXPECT_EQ(runs[i].index, std::int64_t(i));
+  EXPECT_EQ(runs[0].seed, 10u);
+  EXPECT_EQ(runs[0].pilot, Pilot::kFloat);
+  EXPECT_EQ(runs[1].seed, 10u);
+  EXPECT_EQ(runs[1].pilot, Pilot::kFixed);
+  EXPECT_EQ(runs[5].seed, 12u);
+  EXPECT_FALSE(runs[5].attack.active());
+  EXPECT_EQ(runs[6].seed, 10u);  // attacked: the same initial states again
+  EXPECT_EQ(runs[6].attack.eps_255, 1.0);
+  EXPECT_EQ(runs[9].seed, 11u);
+  EXPECT_EQ(runs[9].attack.eps_255, 5.0);
+  EXPECT_EQ(runs[9].pilot, Pilot::kFixed);
+}
+
+TEST(Campaign, RefusesTrainingSeeds) {
+  CampaignPlan p;
+  p.first_seed = (1ULL << 63) - 2;
+  p.episodes = 5;
+  p.attacked_episodes = 0;
+  EXPECT_THROW(plan_runs(p), std::invalid_argument);
+  p.first_seed = 0;
+  p.attacked_episodes = 1;
+  p.eps_255 = {};
+  EXPECT_THROW(plan_runs(p), std::invalid_argument);
+}
+
+EpisodeResult flight(std::int64_t run, Pilot pilot, bool attacked, bool landed, double err_n,
+                     std::int64_t steps, std::int64_t agree) {
+  EpisodeResult r;
+  r.run = run;
+  r.seed = 5;
+  r.pilot = pilot;
+  if (attacked) r.attack = {AttackKind::kSignNoise, 5.0};
+  r.landed = landed;
+  r.outcome = landed ? "landed" : "crashed";
+  r.touchdown_error_m = landed ? 1.0 : 30.0;
+  r.fuel_kg = 100;
+  r.tally.steps = steps;
+  r.tally.thrust_error_max_n = {err_n, 0.0, err_n / 2};
+  r.tally.thrust_error_sum_n = 3.0 * static_cast<double>(steps) * err_n / 4;  // mean err_n / 4
+  r.tally.detector_agree = agree;
+  return r;
+}
+
+Criteria criteria() {
+  Criteria c;
+  c.thrust_error_max_n = 40;
+  c.thrust_error_mean_n = 10;
+  return c;
+}
+
+TEST(Report, AllCriteriaMet) {
+  ReportContext ctx;
+  ctx.plan.episodes = 1;
+  ctx.plan.attacked_episodes = 1;
+  const std::vector<EpisodeResult> rs{
+      flight(0, Pilot::kFloat, false, true, 8, 1000, 1000),
+      flight(1, Pilot::kFixed, false, true, 12, 1000, 996),  // 1996 / 2000 = 99.8 %
+      flight(2, Pilot::kFloat, true, false, 4, 500, 500),
+      flight(3, Pilot::kFixed, true, true, 4, 500, 500)};
+  const VerifyReport rep = make_report(ctx, rs, criteria());
+  EXPECT_TRUE(rep.passed());
+  EXPECT_TRUE(rep.failures().empty());
+  const auto& s = rep.json["steps"];
+  EXPECT_EQ(s["clean"]["steps"], 2000);
+  EXPECT_DOUBLE_EQ(s["clean"]["detector_agreement"].get<double>(), 0.998);
+  EXPECT_DOUBLE_EQ(s["all"]["thrust_error_max_n"].get<double>(), 12.0);
+  // mean over axes and steps: (1000 * 2 + 1000 * 3 + 500 * 1 + 500 * 1) / 3000
+  EXPECT_DOUBLE_EQ(s["all"]["thrust_error_mean_n"].get<double>(), 6000.0 / 3000.0);
+  EXPECT_DOUBLE_EQ(rep.json["landing"]["float_attacked"]["success_rate"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(rep.json["landing"]["fixed_clean"]["success_rate"].get<double>(), 1.0);
+  EXPECT_NE(rep.markdown.find("**PASS**"), std::string::npos);
+}
+
+TEST(Report, EachFailedCriterionIsNamed) {
+  ReportContext ctx;
+  const std::vector<EpisodeResult> rs{
+      flight(0, Pilot::kFloat, false, true, 8, 1000, 1000),
+      flight(1, Pilot::kFixed, false, false, 41, 1000, 980),  // 99.0 % agreement
+      flight(2, Pilot::kFloat, true, false, 4, 100, 100),
+      flight(3, Pilot::kFixed, true, false, 4, 100, 99)};  // 99.5 % on attacked steps: passes
+  const VerifyReport rep = make_report(ctx, rs, criteria());
+  EXPECT_FALSE(rep.passed());
+  EXPECT_EQ(rep.failures(),
+            (std::vector<std::string>{"fixed_success_not_lower", "detector_agreement_clean",
+                                      "thrust_error_max"}));
+  EXPECT_NE(rep.markdown.find("**FAIL**: failed `fixed_success_not_lower`"), std::string::npos);
+  EXPECT_FALSE(rep.json["passed"].get<bool>());
+}
+
+TEST(EpisodeResult, JsonRoundTripIsExact) {
+  EpisodeResult r = flight(7, Pilot::kFixed, true, false, 0.1, 3, 2);
+  r.touchdown_speed_mps = 0.1 + 0.2;
+  r.tally.p_attack_error_max = 1.0 / 3.0;
+  const EpisodeResult b = EpisodeResult::from_json(nlohmann::json::parse(r.to_json().dump()));
+  EXPECT_EQ(b.to_json(), r.to_json());
+  EXPECT_EQ(b.touchdown_speed_mps, r.touchdown_speed_mps);
+}
+
+// The golden tiny-fixture sources built by the verifier and loaded with
+// dlopen give the same outputs as the same sources linked into this test.
+TEST(FlightLibrary, DlopenedGoldenMatchesStaticBuild) {
+  namespace gen = jezero::generated;
+  const std::filesystem::path work =
+      std::filesystem::temp_directory_path() / ("jezero_verify_lib_" + std::to_string(getpid()));
+  std::filesystem::remove_all(work);
+  std::filesystem::create_directories(work);
+  CompileOptions co;
+  compile_flight_library(std::string(JEZERO_SOURCE_DIR) + "/tests/codegen/golden/tiny-random",
+                         work / "flight.so", co);
+  const FlightLibrary lib(work / "flight.so");
+  const shim::FlightConstants& c = lib.constants();
+  EXPECT_EQ(c.frame_bytes, gen::kFrameBytes);
+  EXPECT_EQ(c.features, gen::kFeatures);
+  EXPECT_EQ(c.agents, gen::kAgents);
+  EXPECT_EQ(c.features_frac[0], gen::kFeaturesFrac[0]);
+  EXPECT_EQ(c.shap_frac, gen::kShapFrac);
+  EXPECT_EQ(c.attack_threshold_q15, gen::kAttackThresholdQ15);
+  EXPECT_EQ(c.thrust_z_max_n, gen::kThrustZMaxN);
+  for (int alt : {-5, 2999, 3000, 39999, 40000, 100000}) {
+    EXPECT_EQ(lib.select_agent(alt), gen::select_agent(alt)) << alt;
+  }
+  Rng rng(3);
+  std::vector<std::uint8_t> ft(gen::kFrameBytes), fp(gen::kFrameBytes);
+  for (int trial = 0; trial < 30; ++trial) {
+    for (auto& v : ft) v = static_cast<std::uint8_t>(rng.next() & 0xFF);
+    for (auto& v : fp) v = static_cast<std::uint8_t>(rng.next() & 0xFF);
+    const std::int32_t alt = trial * 2000;  // all three bands
+    std::int16_t f1[gen::kFeatures], a1[gen::kActions], f2[gen::kFeatures], a2[gen::kActions];
+    ASSERT_EQ(lib.gnc_step(ft.data(), fp.data(), alt, f1, a1),
+              gen::gnc_step(ft.data(), fp.data(), alt, f2, a2));
+    for (int i = 0; i < gen::kFeatures; ++i) ASSERT_EQ(f1[i], f2[i]) << trial << " feature " << i;
+    for (int i = 0; i < gen::kActions; ++i) ASSERT_EQ(a1[i], a2[i]) << trial << " action " << i;
+    const std::int32_t agent = gen::select_agent(alt);
+    std::int16_t s1[gen::kActions * gen::kFeatures], s2[gen::kActions * gen::kFeatures], p1, p2;
+    bool at1 = false, at2 = false;
+    ASSERT_EQ(lib.monitor_step(agent, f1, s1, &p1, &at1),
+              gen::monitor_step(agent, f2, s2, &p2, &at2));
+    for (int i = 0; i < gen::kActions * gen::kFeatures; ++i) ASSERT_EQ(s1[i], s2[i]) << i;
+    EXPECT_EQ(p1, p2);
+    EXPECT_EQ(at1, at2);
+  }
+  std::filesystem::remove_all(work);
+}
+
+TEST(FlightLibrary, CompileErrorNamesTheCommand) {
+  const std::filesystem::path work =
+      std::filesystem::temp_directory_path() / ("jezero_verify_bad_" + std::to_string(getpid()));
+  std::filesystem::remove_all(work);
+  std::filesystem::create_directories(work / "gen");
+  std::filesystem::copy_file(
+      std::string(JEZERO_SOURCE_DIR) + "/tests/codegen/golden/tiny-random/jezero_flight.hpp",
+      work / "gen" / "jezero_flight.hpp");  // the shim compiles, the broken source does not
+  std::ofstream(work / "gen" / "broken.cpp") << "int f() { return 1 }\n";
+  try {
+    compile_flight_library(work / "gen", work / "flight.so", CompileOptions{});
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.cpp"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(work / "flight.so"));
+  std::filesystem::remove_all(work);
+}
+
+}  // namespace
+}  // namespace jezero::verify

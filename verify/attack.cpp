@@ -1,0 +1,53 @@
+#include "verify/attack.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "common/rng.hpp"
+
+namespace jezero::verify {
+namespace {
+
+void sign_noise(double eps_255, Rng& rng, std::vector<std::uint8_t>& frame) {
+  const int eps = static_cast<int>(std::lround(eps_255));
+  for (auto& v : frame) {
+    const int s = (rng.next() & 1) ? eps : -eps;
+    v = static_cast<std::uint8_t>(std::clamp(static_cast<int>(v) + s, 0, 255));
+  }
+}
+
+}  // namespace
+
+std::string to_string(AttackKind k) {
+  switch (k) {
+    case AttackKind::kNone:
+      return "none";
+    case AttackKind::kSignNoise:
+      return "sign-noise";
+  }
+  return "?";
+}
+
+AttackKind attack_kind_from_string(const std::string& s) {
+  if (s == "none") return AttackKind::kNone;
+  if (s == "sign-noise") return AttackKind::kSignNoise;
+  throw std::invalid_argument("attack '" + s + "': expected 'sign-noise' or 'none'");
+}
+
+void attack_frames(const Attack& a, std::uint64_t episode_seed, int step,
+                   std::vector<std::uint8_t>& frame_t, std::vector<std::uint8_t>& frame_prev) {
+  switch (a.kind) {
+    case AttackKind::kNone:
+      return;
+    case AttackKind::kSignNoise: {
+      // One stream per (episode, step): flights split across ranks draw the same noise.
+      Rng rng(episode_seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(step) + 1);
+      sign_noise(a.eps_255, rng, frame_t);
+      sign_noise(a.eps_255, rng, frame_prev);
+      return;
+    }
+  }
+}
+
+}  // namespace jezero::verify

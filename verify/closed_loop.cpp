@@ -1,0 +1,220 @@
+#include "verify/closed_loop.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "common/input_error.hpp"
+#include "nn/deepshap.hpp"
+#include "nn/export.hpp"
+
+namespace jezero::verify {
+namespace {
+
+void copy_frame(const cv::Mat& m, std::vector<std::uint8_t>& out) {
+  if (!m.isContinuous() || m.type() != CV_8UC3) throw std::runtime_error("camera frame layout");
+  out.assign(m.data, m.data + m.total() * m.elemSize());
+}
+
+// The altitude the flight computer is given, in whole cm (floor): the
+// generated switch (agent k at or above its floor) then picks the band the
+// simulator's agent_for_altitude picks (above agent1_above_m, below
+// agent3_below_m) everywhere but exactly on the upper edge.
+std::int32_t altitude_cm(double z_m) {
+  const double cm = std::floor(z_m * 100.0);
+  return static_cast<std::int32_t>(
+      std::clamp(cm, static_cast<double>(std::numeric_limits<std::int32_t>::min()),
+                 static_cast<double>(std::numeric_limits<std::int32_t>::max())));
+}
+
+}  // namespace
+
+std::string to_string(Pilot p) { return p == Pilot::kFloat ? "float" : "fixed"; }
+
+void StepTally::add(const StepTally& o) {
+  steps += o.steps;
+  for (int i = 0; i < 3; ++i)
+    thrust_error_max_n[static_cast<std::size_t>(i)] =
+        std::max(thrust_error_max_n[static_cast<std::size_t>(i)],
+                 o.thrust_error_max_n[static_cast<std::size_t>(i)]);
+  thrust_error_sum_n += o.thrust_error_sum_n;
+  steps_over_bound += o.steps_over_bound;
+  agent_mismatches += o.agent_mismatches;
+  detector_agree += o.detector_agree;
+  float_flags += o.float_flags;
+  fixed_flags += o.fixed_flags;
+  p_attack_error_max = std::max(p_attack_error_max, o.p_attack_error_max);
+}
+
+nlohmann::json StepTally::to_json() const {
+  return {{"steps", steps},
+          {"thrust_error_max_n", thrust_error_max_n},
+          {"thrust_error_sum_n", thrust_error_sum_n},
+          {"steps_over_bound", steps_over_bound},
+          {"agent_mismatches", agent_mismatches},
+          {"detector_agree", detector_agree},
+          {"float_flags", float_flags},
+          {"fixed_flags", fixed_flags},
+          {"p_attack_error_max", p_attack_error_max}};
+}
+
+StepTally StepTally::from_json(const nlohmann::json& j) {
+  StepTally t;
+  t.steps = j.at("steps").get<std::int64_t>();
+  t.thrust_error_max_n = j.at("thrust_error_max_n").get<std::array<double, 3>>();
+  t.thrust_error_sum_n = j.at("thrust_error_sum_n").get<double>();
+  t.steps_over_bound = j.at("steps_over_bound").get<std::int64_t>();
+  t.agent_mismatches = j.at("agent_mismatches").get<std::int64_t>();
+  t.detector_agree = j.at("detector_agree").get<std::int64_t>();
+  t.float_flags = j.at("float_flags").get<std::int64_t>();
+  t.fixed_flags = j.at("fixed_flags").get<std::int64_t>();
+  t.p_attack_error_max = j.at("p_attack_error_max").get<double>();
+  return t;
+}
+
+nlohmann::json EpisodeResult::to_json() const {
+  return {{"run", run},
+          {"seed", seed},
+          {"pilot", to_string(pilot)},
+          {"attack", to_string(attack.kind)},
+          {"eps_255", attack.eps_255},
+          {"outcome", outcome},
+          {"landed", landed},
+          {"touchdown_error_m", touchdown_error_m},
+          {"touchdown_speed_mps", touchdown_speed_mps},
+          {"fuel_kg", fuel_kg},
+          {"time_s", time_s},
+          {"steps", tally.to_json()}};
+}
+
+EpisodeResult EpisodeResult::from_json(const nlohmann::json& j) {
+  EpisodeResult r;
+  r.run = j.at("run").get<std::int64_t>();
+  r.seed = j.at("seed").get<std::uint64_t>();
+  r.pilot = j.at("pilot").get<std::string>() == "float" ? Pilot::kFloat : Pilot::kFixed;
+  r.attack.kind = attack_kind_from_string(j.at("attack").get<std::string>());
+  r.attack.eps_255 = j.at("eps_255").get<double>();
+  r.outcome = j.at("outcome").get<std::string>();
+  r.landed = j.at("landed").get<bool>();
+  r.touchdown_error_m = j.at("touchdown_error_m").get<double>();
+  r.touchdown_speed_mps = j.at("touchdown_speed_mps").get<double>();
+  r.fuel_kg = j.at("fuel_kg").get<double>();
+  r.time_s = j.at("time_s").get<double>();
+  r.tally = StepTally::from_json(j.at("steps"));
+  return r;
+}
+
+ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain> terrain,
+                       const nn::Bundle& bundle, const std::string& bundle_label,
+                       const FlightLibrary& lib, const LoopSettings& settings)
+    : env_(sc, std::move(terrain)),
+      lib_(lib),
+      settings_(settings),
+      detector_(bundle.detector, bundle.detector_file),
+      threshold_(bundle.detector_threshold),
+      scaling_(bundle.action_scaling),
+      frame_actor_(bundle.arch.image_px) {
+  const shim::FlightConstants& c = lib.constants();
+  const int agents = static_cast<int>(bundle.agents.size());
+  const int px = bundle.arch.image_px;
+  const int features = bundle.arch.extractor_dense.back();
+  if (c.agents != agents || c.frame_px != px || c.features != features || c.actions != 3)
+    throw InputError(
+        bundle_label, "",
+        fmt::format("the flight library has {} agents, {} px, {} features, {} "
+                    "actions; the bundle {}, {}, {}, 3: not generated from it",
+                    c.agents, c.frame_px, c.features, c.actions, agents, px, features));
+  if (sc.camera.image_px != px)
+    throw InputError("scenario", "camera.image_px",
+                     fmt::format("the bundle expects {} px frames", px));
+  for (const auto& a : bundle.agents) {
+    actors_.push_back(nn::actor_from_graph(a.graph, bundle.arch, a.file));
+    heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
+    backgrounds_.push_back(a.background);
+  }
+  features_q_.resize(static_cast<std::size_t>(c.features));
+  actions_q_.resize(static_cast<std::size_t>(c.actions));
+  shap_q_.resize(static_cast<std::size_t>(c.actions * c.features));
+}
+
+ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vector<float>& f) {
+  nn::Vec<double> x(static_cast<Eigen::Index>(f.size()));
+  for (std::size_t i = 0; i < f.size(); ++i) x(static_cast<Eigen::Index>(i)) = f[i];
+  const nn::Mat<double> phi = nn::deep_shap(heads_.at(static_cast<std::size_t>(agent - 1)), x,
+                                            backgrounds_.at(static_cast<std::size_t>(agent - 1)));
+  const int F = static_cast<int>(phi.cols());
+  // Detector input [3, 1, F]: row k holds the SHAP values of action k.
+  nn::Value<double> s{{3, 1, F}, std::vector<double>(static_cast<std::size_t>(3 * F))};
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < F; ++i) s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
+  const double p = detector_.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0];
+  return {p, p > threshold_};
+}
+
+EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
+                              const Attack& attack) {
+  EpisodeResult r;
+  r.run = run;
+  r.seed = seed;
+  r.pilot = pilot;
+  r.attack = attack;
+  env_.reset(seed);
+  const double initial_mass = env_.state().mass_kg;
+  const double scale_n[3] = {scaling_.thrust_xy_max_n, scaling_.thrust_xy_max_n,
+                             scaling_.thrust_z_max_n / 2.0};
+  const double action_one = std::ldexp(1.0, lib_.constants().actions_frac);
+  const double p_one = std::ldexp(1.0, lib_.constants().attack_frac);
+  StepTally& t = r.tally;
+  while (!env_.done()) {
+    copy_frame(env_.observation().current, frame_t_);
+    copy_frame(env_.observation().previous, frame_prev_);
+    attack_frames(attack, seed, env_.steps(), frame_t_, frame_prev_);
+
+    const int agent = env_.agent();
+    frame_actor_.run(actors_.at(static_cast<std::size_t>(agent - 1)), frame_t_.data(),
+                     frame_prev_.data());
+    const std::int32_t fixed_agent =
+        lib_.gnc_step(frame_t_.data(), frame_prev_.data(), altitude_cm(env_.state().p_m.z()),
+                      features_q_.data(), actions_q_.data());
+    std::int16_t p_q15 = 0;
+    bool fixed_attack = false;
+    if (lib_.monitor_step(fixed_agent, features_q_.data(), shap_q_.data(), &p_q15, &fixed_attack) !=
+        0)
+      throw std::runtime_error(fmt::format("monitor_step refused agent {}", fixed_agent));
+    const FloatDecision fd = float_detector(agent, frame_actor_.features());
+
+    Eigen::Vector3d a_float, a_fixed;
+    bool over = false;
+    for (int i = 0; i < 3; ++i) {
+      a_float(i) = frame_actor_.action()[i];
+      a_fixed(i) = actions_q_[static_cast<std::size_t>(i)] / action_one;
+      const double err = std::abs(a_fixed(i) - a_float(i)) * scale_n[i];
+      auto& m = t.thrust_error_max_n[static_cast<std::size_t>(i)];
+      m = std::max(m, err);
+      t.thrust_error_sum_n += err;
+      over = over || err > settings_.thrust_error_bound_n;
+    }
+    ++t.steps;
+    t.steps_over_bound += over ? 1 : 0;
+    t.agent_mismatches += fixed_agent != agent ? 1 : 0;
+    t.detector_agree += fd.attack == fixed_attack ? 1 : 0;
+    t.float_flags += fd.attack ? 1 : 0;
+    t.fixed_flags += fixed_attack ? 1 : 0;
+    t.p_attack_error_max = std::max(t.p_attack_error_max, std::abs(p_q15 / p_one - fd.p_attack));
+
+    env_.step(pilot == Pilot::kFloat ? a_float : a_fixed);
+  }
+  const sim::LanderState& s = env_.state();
+  r.outcome = std::string(sim::to_string(env_.last().outcome));
+  r.landed = env_.last().outcome == sim::Outcome::kLanded;
+  r.touchdown_error_m = s.p_m.head<2>().norm();
+  r.touchdown_speed_mps = s.v_mps.norm();
+  r.fuel_kg = initial_mass - s.mass_kg;
+  r.time_s = s.time_s;
+  return r;
+}
+
+}  // namespace jezero::verify

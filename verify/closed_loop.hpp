@@ -1,0 +1,96 @@
+#pragma once
+// One closed-loop episode flown by the bundle's float networks or by the
+// generated fixed-point code (docs/verify.md). Both controllers run on every
+// step on the same frame pair (attacked on attacked episodes); one of them,
+// the pilot, flies. So every step compares the two on identical inputs:
+// thrust command against the generator's stated bound, agent choice, and the
+// detector's decision (monitor_step against nn::deep_shap + the float
+// detector), while the landings of the two pilots are flown from the same
+// initial states.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "nn/bundle.hpp"
+#include "nn/networks.hpp"
+#include "nn/runner.hpp"
+#include "sim/landing_env.hpp"
+#include "trainer/vision_policy.hpp"
+#include "verify/attack.hpp"
+#include "verify/flight_library.hpp"
+
+namespace jezero::verify {
+
+enum class Pilot { kFloat, kFixed };
+std::string to_string(Pilot p);
+
+// Per-step comparisons of one episode; sums so that episodes combine exactly.
+struct StepTally {
+  std::int64_t steps = 0;
+  std::array<double, 3> thrust_error_max_n{};     // N, per axis (x, y, z), over steps
+  double thrust_error_sum_n = 0;                  // N, over axes and steps
+  std::int64_t steps_over_bound = 0;              // any axis above the stated max
+  std::int64_t agent_mismatches = 0;              // select_agent != the simulator's band
+  std::int64_t detector_agree = 0;                // same attack decision
+  std::int64_t float_flags = 0, fixed_flags = 0;  // steps declared attacked
+  double p_attack_error_max = 0;                  // |P_fixed - P_float|
+
+  void add(const StepTally& o);
+  nlohmann::json to_json() const;
+  static StepTally from_json(const nlohmann::json& j);
+};
+
+struct EpisodeResult {
+  std::int64_t run = 0;  // index in the campaign's plan
+  std::uint64_t seed = 0;
+  Pilot pilot = Pilot::kFloat;
+  Attack attack;
+  std::string outcome;
+  bool landed = false;
+  double touchdown_error_m = 0, touchdown_speed_mps = 0, fuel_kg = 0;
+  double time_s = 0;  // s, flight time
+  StepTally tally;
+
+  nlohmann::json to_json() const;
+  static EpisodeResult from_json(const nlohmann::json& j);
+};
+
+// Thrust-error bound the tally counts against (N, any axis).
+struct LoopSettings {
+  double thrust_error_bound_n = 0;
+};
+
+class ClosedLoop {
+ public:
+  // Throws InputError when the flight library was not generated for this
+  // bundle's shapes.
+  ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain> terrain,
+             const nn::Bundle& bundle, const std::string& bundle_label, const FlightLibrary& lib,
+             const LoopSettings& settings);
+  EpisodeResult fly(std::int64_t run, std::uint64_t seed, Pilot pilot, const Attack& attack);
+
+ private:
+  struct FloatDecision {
+    double p_attack = 0;
+    bool attack = false;
+  };
+  FloatDecision float_detector(int agent, const std::vector<float>& features);
+
+  sim::LandingEnv env_;
+  const FlightLibrary& lib_;
+  LoopSettings settings_;
+  std::vector<nn::Actor<float>> actors_;
+  std::vector<nn::Mlp<double>> heads_;  // agent k's actor head for DeepSHAP
+  nn::Runner<double> detector_;
+  std::vector<nn::Background> backgrounds_;  // agent k's DeepSHAP background
+  double threshold_;
+  nn::ActionScaling scaling_;
+  trainer::FrameActor frame_actor_;
+  std::vector<std::uint8_t> frame_t_, frame_prev_;
+  std::vector<std::int16_t> features_q_, actions_q_, shap_q_;
+};
+
+}  // namespace jezero::verify
