@@ -13,8 +13,10 @@ add_executable(jezero
   cmd_wcet.cpp
   flight_inputs.cpp
   bench_infer.cpp
+  cmd_verify.cpp
+  cmd_pipeline.cpp
 )
-target_link_libraries(jezero PRIVATE jezero_sim jezero_nn jezero_codegen jezero_trainer jezero_wcet opencv_dnn opencv_imgcodecs opencv_imgproc CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(jezero PRIVATE jezero_sim jezero_nn jezero_codegen jezero_trainer jezero_wcet jezero_verify opencv_dnn opencv_imgcodecs opencv_imgproc CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 # build/jezero: the path the README commands use.
 set_target_properties(jezero PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # jezero wcet builds target/host/harness from the source tree.

@@ -15,5 +15,7 @@ void register_codegen(CLI::App& app);
 void register_train(CLI::App& app);
 void register_eval(CLI::App& app);
 void register_wcet(CLI::App& app);
+void register_verify(CLI::App& app);
+void register_pipeline(CLI::App& app);
 
 }  // namespace jezero::app

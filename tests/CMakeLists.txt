@@ -15,6 +15,7 @@ add_subdirectory(codegen)
 add_subdirectory(trainer)
 add_subdirectory(cross)
 add_subdirectory(wcet)
+add_subdirectory(verify)
 
 add_test(NAME readme_matches_ci
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/readme_matches_ci.sh ${PROJECT_SOURCE_DIR})
