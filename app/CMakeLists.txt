@@ -13,6 +13,8 @@ add_executable(jezero
   cmd_wcet.cpp
   flight_inputs.cpp
   bench_infer.cpp
+  cmd_train_detector.cpp
+  cmd_experiment.cpp
   cmd_verify.cpp
   cmd_pipeline.cpp
 )

@@ -15,6 +15,8 @@ void register_codegen(CLI::App& app);
 void register_train(CLI::App& app);
 void register_eval(CLI::App& app);
 void register_wcet(CLI::App& app);
+void register_train_detector(CLI::App& app);
+void register_experiment(CLI::App& app);
 void register_verify(CLI::App& app);
 void register_pipeline(CLI::App& app);
 

@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   jezero::app::register_train(app);
   jezero::app::register_eval(app);
   jezero::app::register_wcet(app);
+  jezero::app::register_train_detector(app);
+  jezero::app::register_experiment(app);
   jezero::app::register_verify(app);
   jezero::app::register_pipeline(app);
   try {

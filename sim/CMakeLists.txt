@@ -11,6 +11,7 @@ add_library(jezero_sim
   reward.cpp
   episode.cpp
   landing_env.cpp
+  frame_attack.cpp
   baseline_controller.cpp
   flight.cpp
   flight_video.cpp

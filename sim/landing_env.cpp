@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "sim/frame_attack.hpp"
+
 namespace jezero::sim {
 LandingEnv::LandingEnv(const Scenario& scenario, std::shared_ptr<const Terrain> terrain)
     : scenario_(scenario),
@@ -26,7 +28,15 @@ const Observation& LandingEnv::reset_to(const LanderState& state, double v0_mps)
   last_.agent = agent();
   last_.black_fraction = camera_.render(state_.p_m, obs_.current);
   obs_.current.copyTo(obs_.previous);  // no earlier frame: I_(t-1) = I_t
-  return obs_;
+  apply_tamper();
+  return observation();
+}
+
+void LandingEnv::apply_tamper() {
+  if (tamper_ == nullptr) return;
+  obs_.current.copyTo(seen_.current);
+  obs_.previous.copyTo(seen_.previous);
+  tamper_->tamper(*this, obs_, seen_);
 }
 
 const StepResult& LandingEnv::step(const Eigen::Vector3d& action) {
@@ -67,6 +77,7 @@ const StepResult& LandingEnv::step_thrust(const Eigen::Vector3d& thrust_n) {
   // Camera: the new frame becomes I_t, the old one I_(t-1).
   std::swap(obs_.current, obs_.previous);
   r.black_fraction = camera_.render(state_.p_m, obs_.current);
+  apply_tamper();
   const bool lost = !contact && r.black_fraction >= scenario_.camera.lost_black_fraction;
 
   r.reward = compute_reward(scenario_.reward, state_.p_m, state_.v_mps, v0_, r.forces.fuel_used_kg,

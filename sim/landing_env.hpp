@@ -22,6 +22,8 @@ struct Observation {
   cv::Mat previous;
 };
 
+class CameraTamper;  // sim/frame_attack.hpp
+
 struct StepResult {
   RewardTerms reward;
   Outcome outcome = Outcome::kRunning;
@@ -46,7 +48,17 @@ class LandingEnv {
   // The same with a thrust command in newtons (clamped per axis).
   const StepResult& step_thrust(const Eigen::Vector3d& thrust_n);
 
-  const Observation& observation() const { return obs_; }
+  // What the agent receives: the camera's pair, or what a tamper made of it.
+  const Observation& observation() const { return tamper_ != nullptr ? seen_ : obs_; }
+  // The camera's own pair, whatever a tamper does.
+  const Observation& true_observation() const { return obs_; }
+  // Puts `t` (not owned; nullptr removes it) between the camera and the agent
+  // from the next render on (until then the agent sees the true pair).
+  void set_camera_tamper(CameraTamper* t) {
+    tamper_ = t;
+    obs_.current.copyTo(seen_.current);
+    obs_.previous.copyTo(seen_.previous);
+  }
   const LanderState& state() const { return state_; }
   const StepResult& last() const { return last_; }
   double v0_mps() const { return v0_; }
@@ -62,6 +74,7 @@ class LandingEnv {
  private:
   bool touched_ground() const;
   void fall_without_fuel();
+  void apply_tamper();
 
   Scenario scenario_;
   std::shared_ptr<const Terrain> terrain_;
@@ -71,6 +84,8 @@ class LandingEnv {
   double v0_ = 0.0;
   int steps_ = 0;
   Observation obs_;
+  Observation seen_;  // what a tamper left for the agent
+  CameraTamper* tamper_ = nullptr;
   StepResult last_;
 };
 

@@ -332,6 +332,19 @@ void read_detector(Section s, DetectorParams& p) {
   p.eps_255 = s.numbers("eps_255", 1, 64, 0.0, 255.0);
   p.train_fraction = s.number("train_fraction", 0.01, 0.99);
   p.background_samples = static_cast<int>(s.integer("background_samples", 1, 1000000));
+  p.seed =
+      static_cast<std::uint64_t>(s.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
+  p.attack_steps = static_cast<int>(s.integer("attack_steps", 1, 100000));
+  p.flights_per_chunk = static_cast<int>(s.integer("flights_per_chunk", 1, 100000));
+  p.pgd_steps = static_cast<int>(s.integer("pgd_steps", 1, 10000));
+  p.pgd_step_fraction = s.number("pgd_step_fraction", 1e-6, 1.0);
+  p.validation_fraction = s.number("validation_fraction", 0.01, 0.5);
+  p.adadelta_rho = s.number("adadelta_rho", 0.0, 0.999999);
+  p.adadelta_eps = s.number("adadelta_eps", 1e-12, 1.0);
+  p.max_train_minutes = s.number("max_train_minutes", 1e-3, 1e5);
+  p.recovery_hold_steps = static_cast<int>(s.integer("recovery_hold_steps", 0, 100000));
+  p.experiment_episodes = static_cast<int>(s.integer("experiment_episodes", 1, 100000));
+  p.benign_episodes = static_cast<int>(s.integer("benign_episodes", 0, 100000));
   s.finish();
 }
 

@@ -150,6 +150,20 @@ struct DetectorParams {
   std::vector<double> eps_255;
   double train_fraction{};
   int background_samples{};
+  // Attack data set, detector training and the experiments
+  // (docs/attacks-and-detector.md).
+  std::uint64_t seed{};          // flights of the data set and of the experiments
+  int attack_steps{};            // frames attacked from the random onset (paper Sec. 4.3: 30)
+  int flights_per_chunk{};       // data set checkpoint granularity
+  int pgd_steps{};               // PGD iterations
+  double pgd_step_fraction{};    // PGD step as a fraction of eps
+  double validation_fraction{};  // of the training flights, for early stopping
+  double adadelta_rho{};
+  double adadelta_eps{};
+  double max_train_minutes{};    // wall-time cap of each detector training
+  int recovery_hold_steps{};     // steps the executive holds its last trusted command
+  int experiment_episodes{};     // per eps in table6 (paper: 30)
+  int benign_episodes{};         // per benign perturbation in table6
 };
 
 // The minimum-fuel reference trajectory (sim/fuel_optimal.hpp,

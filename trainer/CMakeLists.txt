@@ -3,13 +3,21 @@
 # checkpoints; writes the model bundle.
 add_library(jezero_trainer
   agent_training.cpp
+  attack_flight.cpp
+  attack_gradient.cpp
+  attack_tamper.cpp
+  detector_training.cpp
   demonstrations.cpp
   estimator.cpp
   evaluate.cpp
+  experiment_table5.cpp
+  experiment_table6.cpp
   frame_set.cpp
   learning_curve.cpp
   replay.cpp
   sac.cpp
+  shap_dataset.cpp
+  shap_explainer.cpp
   state_encoding.cpp
   train_run.cpp
   vision_policy.cpp)

@@ -1,0 +1,62 @@
+// jezero train-detector BUNDLE --data DIR: the attack detector's stage
+// (docs/attacks-and-detector.md): the SHAP data set of FGSM-attacked flights
+// (resumable, checkpointed in chunks of flights), then the LSTM detector
+// (shared, per agent and raw-feature baseline measured), exported into the
+// bundle, which is rewritten atomically.
+#include <malloc.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "app/commands.hpp"
+#include "sim/scenario.hpp"
+#include "sim/terrain.hpp"
+#include "trainer/detector_training.hpp"
+#include "trainer/shap_dataset.hpp"
+
+namespace jezero::app {
+
+void register_train_detector(CLI::App& app) {
+  struct Options {
+    std::string bundle;
+    std::string scenario = "configs/jezero.toml";
+    std::string data;
+    std::string stage = "all";
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd =
+      app.add_subcommand("train-detector",
+                         "make the SHAP data set of attacked flights, train the attack detector, "
+                         "export it into the bundle");
+  cmd->add_option("bundle", o->bundle, "model bundle folder (its detector is replaced)")
+      ->required();
+  cmd->add_option("--scenario", o->scenario, "scenario TOML file ([detector])")
+      ->capture_default_str();
+  cmd->add_option("--data", o->data,
+                  "data set folder (chunks, dataset.bin, reports); "
+                  "rerunning resumes from its chunks")
+      ->required();
+  cmd->add_option("--stage", o->stage, "data, detector or all")
+      ->check(CLI::IsMember({"data", "detector", "all"}))
+      ->capture_default_str();
+  cmd->callback([o] {
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, -1);
+    const sim::Scenario sc = sim::load_scenario(o->scenario);
+    const std::string command = "jezero train-detector " + o->bundle + " --scenario " +
+                                o->scenario + " --data " + o->data + " --stage " + o->stage;
+    if (o->stage != "detector") {
+      auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
+      trainer::ShapDatasetOptions d;
+      d.bundle_dir = o->bundle;
+      d.out_dir = o->data;
+      d.command_line = command;
+      trainer::make_shap_dataset(sc, terrain, d);
+    }
+    if (o->stage != "data") trainer::train_detectors(sc, o->data, o->bundle, command);
+  });
+}
+
+}  // namespace jezero::app

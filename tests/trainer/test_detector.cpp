@@ -1,0 +1,166 @@
+// The SHAP explainer, the data set file, the detector's training, metrics
+// and export (trainer/shap_*.hpp, trainer/detector_training.hpp).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "common/input_error.hpp"
+#include "common/rng.hpp"
+#include "nn/bundle.hpp"
+#include "nn/deepshap.hpp"
+#include "nn/export.hpp"
+#include "trainer/detector_training.hpp"
+#include "trainer/shap_dataset.hpp"
+#include "trainer/shap_explainer.hpp"
+
+namespace jezero::trainer {
+namespace {
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("jezero_tests_" + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+TEST(ShapExplainer, MatchesTheDeepShapReference) {
+  nn::Mlp<double> head({6, 9, 7, 3}, {nn::Act::LeakyRelu, nn::Act::LeakyRelu, nn::Act::Tanh});
+  Rng rng(4);
+  head.init(rng);
+  nn::Mat<double> samples(6, 50);
+  for (Eigen::Index i = 0; i < samples.size(); ++i) samples.data()[i] = rng.uniform(-2, 2);
+  const nn::Background bg = nn::uniform_background(samples);
+  ShapExplainer fast(head, bg);
+  for (int k = 0; k < 5; ++k) {
+    nn::Vec<double> x(6);
+    for (Eigen::Index i = 0; i < 6; ++i) x(i) = rng.uniform(-2, 2);
+    const nn::Vec<float> xf = x.cast<float>();
+    const nn::Mat<double> ref = nn::deep_shap(head, xf.cast<double>(), bg);
+    const nn::Mat<float>& phi = fast.explain(xf.data());
+    ASSERT_EQ(phi.rows(), 3);
+    ASSERT_EQ(phi.cols(), 6);
+    for (Eigen::Index i = 0; i < phi.size(); ++i)
+      EXPECT_NEAR(phi.data()[i], ref.data()[i], 1e-4 * (1 + std::abs(ref.data()[i])));
+    // Efficiency: each action's values sum to f(x) - E[f(b)].
+    const nn::Vec<double> gap =
+        nn::head_output(head, xf.cast<double>()) - nn::expected_output(head, bg);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(phi.row(a).sum(), gap(a), 1e-4);
+  }
+}
+
+TEST(BinaryMetrics, HandComputed) {
+  // Positives score 0.9 and 0.3, negatives 0.8 and 0.1: 3 of 4 pairs ordered.
+  const BinaryMetrics m = binary_metrics({0.9f, 0.8f, 0.3f, 0.1f}, {1, 0, 1, 0}, 0.5);
+  EXPECT_DOUBLE_EQ(m.auroc, 0.75);
+  EXPECT_DOUBLE_EQ(m.accuracy, 0.5);
+  EXPECT_DOUBLE_EQ(m.tpr, 0.5);
+  EXPECT_DOUBLE_EQ(m.fpr, 0.5);
+  EXPECT_DOUBLE_EQ(m.tpr_at_1pct_fpr, 0.5);  // above 0.8 only the 0.9 positive
+  const BinaryMetrics perfect = binary_metrics({0.9f, 0.7f, 0.2f}, {1, 1, 0}, 0.5);
+  EXPECT_DOUBLE_EQ(perfect.auroc, 1.0);
+  EXPECT_DOUBLE_EQ(perfect.tpr_at_1pct_fpr, 1.0);
+  EXPECT_DOUBLE_EQ(perfect.accuracy, 1.0);
+}
+
+// Clean matrices around 0, attacked ones shifted on a few features.
+ShapDataset synthetic(int n, std::uint64_t seed) {
+  ShapDataset d;
+  d.features = 4;
+  d.actions = 3;
+  Rng rng(seed);
+  for (int i = 0; i < n; ++i) {
+    const bool attack = i % 2 == 1;
+    for (int k = 0; k < d.width(); ++k)
+      d.shap.push_back(
+          static_cast<float>(5.0 * rng.normal() + 100.0 + (attack && k % 4 == 1 ? 12.0 : 0.0)));
+    for (int k = 0; k < d.features; ++k) d.raw.push_back(static_cast<float>(rng.normal()));
+    d.flight.push_back(i / 10);
+    d.step.push_back(i % 10);
+    d.agent.push_back(1 + i % 3);
+    d.attacked.push_back(attack ? 1 : 0);
+    d.split.push_back((i / 10) % 5 == 0 ? kSplitTest : kSplitTrain);
+    d.eps_255.push_back(attack ? 5.0f : 0.0f);
+  }
+  return d;
+}
+
+TEST(ShapDatasetFile, RoundTripAndRefusals) {
+  const ShapDataset d = synthetic(30, 1);
+  const auto dir = temp_dir("shapfile");
+  write_shap_file(dir / "d.bin", d);
+  const ShapDataset r = read_shap_file(dir / "d.bin");
+  EXPECT_EQ(r.shap, d.shap);
+  EXPECT_EQ(r.raw, d.raw);
+  EXPECT_EQ(r.flight, d.flight);
+  EXPECT_EQ(r.split, d.split);
+  EXPECT_EQ(r.eps_255, d.eps_255);
+  std::string bytes;
+  {
+    std::ifstream in(dir / "d.bin", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::ofstream(dir / "short.bin", std::ios::binary) << bytes.substr(0, bytes.size() - 3);
+  EXPECT_THROW(read_shap_file(dir / "short.bin"), InputError);
+  std::ofstream(dir / "long.bin", std::ios::binary) << bytes << "x";
+  EXPECT_THROW(read_shap_file(dir / "long.bin"), InputError);
+  std::ofstream(dir / "magic.bin", std::ios::binary) << "JZSHAP02" << bytes.substr(8);
+  EXPECT_THROW(read_shap_file(dir / "magic.bin"), InputError);
+}
+
+TEST(DetectorTraining, LearnsASeparableSetAndFoldsTheStandardisation) {
+  const ShapDataset d = synthetic(1200, 2);
+  std::vector<std::size_t> fit, val;
+  for (std::size_t i = 0; i < d.size(); ++i) (d.split[i] == kSplitTest ? val : fit).push_back(i);
+  nn::ArchSpec arch;
+  arch.extractor_dense = {8, 8, 4};
+  arch.detector_lstm = 8;
+  arch.detector_dense = 4;
+  DetectorTrainOptions o;
+  o.batch = 64;
+  o.learning_rate = 1.0;  // Adadelta's own scale, so a few epochs suffice
+  o.max_epochs = 15;
+  o.patience_epochs = 5;
+  const auto xf = detector_inputs(d, fit, DetectorInput::kShap);
+  const auto xv = detector_inputs(d, val, DetectorInput::kShap);
+  const DetectorFit f =
+      fit_detector(arch, 3, xf, detector_labels(d, fit), xv, detector_labels(d, val), o);
+  EXPECT_GE(f.epochs, 1);
+  EXPECT_LT(f.best_val_loss, f.val_loss.front() + 1e-12);
+  EXPECT_LT(f.best_val_loss, 0.3);
+  nn::Detector<float> net = f.net;
+  // The folded network reads raw values (around 100) and still separates them.
+  const BinaryMetrics m = binary_metrics(predict(net, xv), detector_labels(d, val), 0.5);
+  EXPECT_GT(m.accuracy, 0.95);
+  EXPECT_GT(m.auroc, 0.98);
+}
+
+TEST(DetectorExport, ReplacesTheBundlesDetectorWhole) {
+  nn::ArchSpec arch;
+  arch.image_px = 6;
+  arch.conv_channels = {1, 1, 1};
+  arch.extractor_dense = {4, 4, 4};
+  arch.actor_hidden = {4, 4, 4};
+  arch.critic_hidden = {4, 4};
+  arch.detector_lstm = 3;
+  arch.detector_dense = 2;
+  const auto dir = temp_dir("export") / "bundle";
+  nn::Bundle b = nn::make_random_bundle(arch, 7, 3, 8);
+  nn::write_bundle(dir, b);
+  nn::Detector<float> det(arch);
+  Rng rng(99);
+  det.init(rng);
+  export_detector(dir, det, {{"detector_test_accuracy", 0.5}});
+  const nn::Bundle r = nn::read_bundle(dir);
+  nn::Detector<float> back = nn::detector_from_graph(r.detector, r.arch, r.detector_file);
+  EXPECT_EQ(back.lstm.W, det.lstm.W);
+  EXPECT_EQ(back.head.layers.back().W, det.head.layers.back().W);
+  EXPECT_DOUBLE_EQ(r.training.evaluation.at("detector_test_accuracy"), 0.5);
+  EXPECT_FALSE(std::filesystem::exists(dir.string() + ".new"));
+  EXPECT_FALSE(std::filesystem::exists(dir.string() + ".old"));
+}
+
+}  // namespace
+}  // namespace jezero::trainer

@@ -1,0 +1,77 @@
+#pragma once
+// Flying a bundle's agents with the camera tampered with and the attack
+// detector in the loop (paper Fig. 10): per step the active agent acts on the
+// pair it receives, DeepSHAP explains its features against that agent's
+// background, the detector gives P(attack). With recovery on, a detection
+// makes the executive stop trusting the camera: it holds the last trusted
+// command for `hold_steps` steps (renewed while the detector keeps firing).
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "nn/bundle.hpp"
+#include "nn/networks.hpp"
+#include "sim/frame_attack.hpp"
+#include "sim/landing_env.hpp"
+#include "sim/scenario.hpp"
+#include "trainer/shap_explainer.hpp"
+#include "trainer/vision_policy.hpp"
+
+namespace jezero::trainer {
+
+// Everything of a bundle the attack work uses, rebuilt once.
+struct BundleAgents {
+  nn::Bundle bundle;
+  std::vector<nn::Actor<float>> actors;   // actors[k - 1] = agent k (for the attacks)
+  std::vector<ShapExplainer> explainers;  // per agent, against its own background
+  static BundleAgents load(const std::filesystem::path& dir);
+};
+
+// SHAP matrix -> detector -> P(attack), batch 1.
+class DetectorMonitor {
+ public:
+  DetectorMonitor(const nn::Detector<float>& detector, double threshold);
+  // shap: A x F (row a = action a).
+  double p_attack(const nn::Mat<float>& shap);
+  double threshold() const { return threshold_; }
+
+ private:
+  nn::Detector<float> detector_;
+  double threshold_;
+  nn::Detector<float>::Pass pass_;
+  nn::Mat<float> column_;
+};
+
+struct FrameRecord {
+  int step = 0;
+  int agent = 1;
+  bool attacked = false;                                       // inside the tamper's window
+  double p_attack = std::numeric_limits<double>::quiet_NaN();  // NaN without a detector
+  bool alarm = false;
+  bool held = false;            // the executive flew its held command
+  std::vector<float> features;  // when keep_features
+};
+
+struct LoopOptions {
+  sim::CameraTamper* tamper = nullptr;
+  sim::TamperWindow window;  // which steps count as attacked
+  int stop_at_step = -1;     // end the flight once env.steps() reaches it (-1: fly it out)
+  DetectorMonitor* monitor = nullptr;
+  bool monitor_only_in_window = false;  // skip SHAP outside the window (cost)
+  int hold_steps = 0;                   // recovery: 0 = off
+  bool keep_features = false;
+};
+
+struct LoopResult {
+  sim::Outcome outcome = sim::Outcome::kRunning;  // kRunning when stopped early
+  int steps = 0;
+  std::vector<FrameRecord> frames;
+  bool landed() const { return outcome == sim::Outcome::kLanded; }
+};
+
+LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& agents,
+                       VisionPolicy& policy, const LoopOptions& options);
+
+}  // namespace jezero::trainer

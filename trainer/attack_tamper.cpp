@@ -1,0 +1,49 @@
+#include "trainer/attack_tamper.hpp"
+
+#include <cmath>
+
+#include "nn/frame_input.hpp"
+
+namespace jezero::trainer {
+
+namespace {
+
+// CHW floats in [0, 1] back into the camera's HWC uint8, rounded.
+void chw_to_frame(const float* chw, int px, std::uint8_t* hwc) {
+  const int plane = px * px;
+  for (int i = 0; i < plane; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const float v = std::round(chw[c * plane + i] * 255.0f);
+      hwc[3 * i + c] = static_cast<std::uint8_t>(v < 0.0f ? 0.0f : (v > 255.0f ? 255.0f : v));
+    }
+  }
+}
+
+}  // namespace
+
+AttackTamper::AttackTamper(std::vector<nn::Actor<float>>& actors, int px, AttackOptions options,
+                           sim::TamperWindow window, std::uint64_t seed)
+    : actors_(&actors),
+      px_(px),
+      options_(options),
+      window_(window),
+      rng_(seed),
+      attack_(px),
+      t_(static_cast<std::size_t>(3 * px * px)),
+      prev_(t_.size()),
+      adv_t_(t_.size()),
+      adv_prev_(t_.size()) {}
+
+void AttackTamper::tamper(const sim::LandingEnv& env, const sim::Observation& truth,
+                          sim::Observation& seen) {
+  attacked_last_ = window_.covers(env.steps());
+  if (!attacked_last_) return;
+  nn::frame_hwc_to_chw(truth.current.ptr<std::uint8_t>(), px_, t_.data());
+  nn::frame_hwc_to_chw(truth.previous.ptr<std::uint8_t>(), px_, prev_.data());
+  nn::Actor<float>& actor = actors_->at(static_cast<std::size_t>(env.agent() - 1));
+  attack_.perturb(actor, t_.data(), prev_.data(), options_, rng_, adv_t_.data(), adv_prev_.data());
+  chw_to_frame(adv_t_.data(), px_, seen.current.ptr<std::uint8_t>());
+  chw_to_frame(adv_prev_.data(), px_, seen.previous.ptr<std::uint8_t>());
+}
+
+}  // namespace jezero::trainer

@@ -1,0 +1,410 @@
+#include "trainer/detector_training.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "common/atomic_file.hpp"
+#include "common/input_error.hpp"
+#include "common/progress.hpp"
+#include "common/rng.hpp"
+#include "nn/bundle.hpp"
+#include "nn/export.hpp"
+#include "nn/optim.hpp"
+
+namespace jezero::trainer {
+
+nn::Mat<float> detector_inputs(const ShapDataset& d, const std::vector<std::size_t>& rows,
+                               DetectorInput input) {
+  const int w = input == DetectorInput::kShap ? d.width() : d.features;
+  const std::vector<float>& src = input == DetectorInput::kShap ? d.shap : d.raw;
+  nn::Mat<float> x(w, static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t c = 0; c < rows.size(); ++c)
+    for (int r = 0; r < w; ++r)
+      x(r, static_cast<Eigen::Index>(c)) =
+          src[rows[c] * static_cast<std::size_t>(w) + static_cast<std::size_t>(r)];
+  return x;
+}
+
+std::vector<float> detector_labels(const ShapDataset& d, const std::vector<std::size_t>& rows) {
+  std::vector<float> y;
+  y.reserve(rows.size());
+  for (std::size_t r : rows) y.push_back(d.attacked[r] != 0 ? 1.0f : 0.0f);
+  return y;
+}
+
+DetectorTrainOptions DetectorTrainOptions::from(const sim::DetectorParams& p) {
+  DetectorTrainOptions o;
+  o.batch = p.batch;
+  o.learning_rate = p.learning_rate;
+  o.lr_decay_per_epoch = p.lr_decay_per_epoch;
+  o.max_epochs = p.max_epochs;
+  o.patience_epochs = p.patience_epochs;
+  o.max_minutes = p.max_train_minutes;
+  o.rho = p.adadelta_rho;
+  o.eps = p.adadelta_eps;
+  o.seed = p.seed;
+  return o;
+}
+
+namespace {
+
+double bce(const nn::Mat<float>& p, const float* y, Eigen::Index n) {
+  double s = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double q = std::clamp(static_cast<double>(p(0, i)), 1e-7, 1.0 - 1e-7);
+    s -= y[i] > 0.5f ? std::log(q) : std::log(1.0 - q);
+  }
+  return s;
+}
+
+double mean_loss(nn::Detector<float>& net, const nn::Mat<float>& x, const std::vector<float>& y) {
+  nn::Detector<float>::Pass pass;
+  double s = 0;
+  const Eigen::Index chunk = 4096;
+  for (Eigen::Index c = 0; c < x.cols(); c += chunk) {
+    const Eigen::Index n = std::min(chunk, x.cols() - c);
+    s += bce(net.forward(x.middleCols(c, n), pass), y.data() + c, n);
+  }
+  return s / static_cast<double>(std::max<Eigen::Index>(1, x.cols()));
+}
+
+}  // namespace
+
+DetectorFit fit_detector(const nn::ArchSpec& arch, int steps, const nn::Mat<float>& x_train,
+                         const std::vector<float>& y_train, const nn::Mat<float>& x_val,
+                         const std::vector<float>& y_val, const DetectorTrainOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Eigen::Index F = x_train.rows() / steps;
+  if (F * steps != x_train.rows() || x_train.cols() == 0)
+    throw std::invalid_argument("fit_detector: input rows do not match the steps");
+  // Per-feature standardisation, pooled over the steps.
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(F), sq = Eigen::VectorXd::Zero(F);
+  for (Eigen::Index c = 0; c < x_train.cols(); ++c)
+    for (int s = 0; s < steps; ++s)
+      for (Eigen::Index f = 0; f < F; ++f) {
+        const double v = x_train(s * F + f, c);
+        mean(f) += v;
+        sq(f) += v * v;
+      }
+  const double n = static_cast<double>(x_train.cols()) * steps;
+  mean /= n;
+  Eigen::VectorXd sd = (sq / n - mean.cwiseProduct(mean)).cwiseMax(0.0).cwiseSqrt();
+  for (Eigen::Index f = 0; f < F; ++f) sd(f) = sd(f) > 1e-12 ? sd(f) : 1.0;
+  auto standardise = [&](const nn::Mat<float>& x) {
+    nn::Mat<float> z(x.rows(), x.cols());
+    for (Eigen::Index c = 0; c < x.cols(); ++c)
+      for (int s = 0; s < steps; ++s)
+        for (Eigen::Index f = 0; f < F; ++f)
+          z(s * F + f, c) = static_cast<float>((x(s * F + f, c) - mean(f)) / sd(f));
+    return z;
+  };
+  const nn::Mat<float> zt = standardise(x_train), zv = standardise(x_val);
+
+  nn::ArchSpec a = arch;
+  a.extractor_dense.back() = static_cast<int>(F);
+  DetectorFit fit;
+  nn::Detector<float> net(a);
+  nn::Rng init_rng(o.seed);
+  net.init(init_rng);
+  std::vector<nn::ParamRef<float>> params;
+  net.params(params);
+  nn::Adadelta<float> opt(params, {o.learning_rate, o.rho, o.eps});
+  nn::Detector<float> best = net;
+  fit.best_val_loss = mean_loss(net, zv, y_val);
+  Rng rng(o.seed ^ 0xD37EC7ULL);
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(zt.cols()));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  nn::Detector<float>::Pass pass;
+  nn::Mat<float> xb, dp;
+  std::vector<float> yb;
+  double lr = o.learning_rate;
+  int since_best = 0;
+  fit.stopped = "max_epochs";
+  Progress progress("detector training", o.max_epochs, "epochs");
+  for (int epoch = 1; epoch <= o.max_epochs; ++epoch) {
+    for (std::size_t i = order.size(); i > 1; --i)
+      std::swap(order[i - 1], order[static_cast<std::size_t>(rng.uniform() * i)]);
+    double train_loss = 0;
+    for (std::size_t b0 = 0; b0 < order.size(); b0 += static_cast<std::size_t>(o.batch)) {
+      const std::size_t B = std::min(order.size() - b0, static_cast<std::size_t>(o.batch));
+      xb.resize(zt.rows(), static_cast<Eigen::Index>(B));
+      yb.resize(B);
+      for (std::size_t k = 0; k < B; ++k) {
+        xb.col(static_cast<Eigen::Index>(k)) = zt.col(order[b0 + k]);
+        yb[k] = y_train[static_cast<std::size_t>(order[b0 + k])];
+      }
+      const nn::Mat<float>& p = net.forward(xb, pass);
+      train_loss += bce(p, yb.data(), static_cast<Eigen::Index>(B));
+      // d mean BCE / dp; the sigmoid's backward multiplies by p (1 - p).
+      dp.resize(1, static_cast<Eigen::Index>(B));
+      for (std::size_t k = 0; k < B; ++k) {
+        const double q = p(0, static_cast<Eigen::Index>(k));
+        const double denom = std::max(q * (1.0 - q), 1e-12);
+        dp(0, static_cast<Eigen::Index>(k)) =
+            static_cast<float>((q - yb[k]) / denom / static_cast<double>(B));
+      }
+      nn::zero_grads(params);
+      net.backward(pass, dp);
+      opt.step();
+    }
+    fit.train_loss.push_back(train_loss / static_cast<double>(order.size()));
+    fit.val_loss.push_back(mean_loss(net, zv, y_val));
+    fit.epochs = epoch;
+    if (fit.val_loss.back() < fit.best_val_loss) {
+      fit.best_val_loss = fit.val_loss.back();
+      fit.best_epoch = epoch;
+      best = net;
+      since_best = 0;
+    } else if (++since_best >= o.patience_epochs) {
+      fit.stopped = "patience";
+      break;
+    }
+    lr *= o.lr_decay_per_epoch;
+    opt.set_lr(lr);
+    progress.update(epoch, fmt::format("train loss {:.4f}, validation {:.4f} (best {:.4f} at {})",
+                                       fit.train_loss.back(), fit.val_loss.back(),
+                                       fit.best_val_loss, fit.best_epoch));
+    const double minutes =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0;
+    if (minutes >= o.max_minutes) {
+      fit.stopped = "time";
+      break;
+    }
+  }
+  progress.finish(fmt::format("stopped ({}) after {} epochs, best validation loss {:.4f} at {}",
+                              fit.stopped, fit.epochs, fit.best_val_loss, fit.best_epoch));
+  // Fold the standardisation into the LSTM's input weights and bias:
+  // W ((x - m) / s) + Wb = (W / s) x + (Wb - (W / s) m).
+  for (Eigen::Index f = 0; f < F; ++f) best.lstm.W.col(f) /= static_cast<float>(sd(f));
+  best.lstm.Wb -= best.lstm.W * mean.cast<float>();
+  fit.net = std::move(best);
+  fit.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return fit;
+}
+
+std::vector<float> predict(nn::Detector<float>& net, const nn::Mat<float>& x) {
+  std::vector<float> p(static_cast<std::size_t>(x.cols()));
+  nn::Detector<float>::Pass pass;
+  const Eigen::Index chunk = 4096;
+  for (Eigen::Index c = 0; c < x.cols(); c += chunk) {
+    const Eigen::Index n = std::min(chunk, x.cols() - c);
+    const nn::Mat<float>& q = net.forward(x.middleCols(c, n), pass);
+    for (Eigen::Index i = 0; i < n; ++i) p[static_cast<std::size_t>(c + i)] = q(0, i);
+  }
+  return p;
+}
+
+nlohmann::json BinaryMetrics::to_json() const {
+  return {{"n", n},     {"accuracy", accuracy}, {"tpr", tpr},
+          {"fpr", fpr}, {"auroc", auroc},       {"tpr_at_1pct_fpr", tpr_at_1pct_fpr}};
+}
+
+BinaryMetrics binary_metrics(const std::vector<float>& p, const std::vector<float>& y,
+                             double threshold) {
+  BinaryMetrics m;
+  m.n = static_cast<int>(p.size());
+  double pos = 0, neg = 0, tp = 0, fp = 0, correct = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const bool alarm = p[i] > threshold, attack = y[i] > 0.5f;
+    (attack ? pos : neg) += 1;
+    if (alarm && attack) ++tp;
+    if (alarm && !attack) ++fp;
+    if (alarm == attack) ++correct;
+  }
+  m.accuracy = p.empty() ? 0.0 : correct / static_cast<double>(p.size());
+  m.tpr = pos > 0 ? tp / pos : 0.0;
+  m.fpr = neg > 0 ? fp / neg : 0.0;
+  if (pos == 0 || neg == 0) return m;
+  // ROC by sorting on the score, ties taken together.
+  std::vector<std::size_t> idx(p.size());
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return p[a] > p[b]; });
+  double tps = 0, fps = 0, auc = 0, prev_tpr = 0, prev_fpr = 0;
+  for (std::size_t i = 0; i < idx.size();) {
+    std::size_t j = i;
+    while (j < idx.size() && p[idx[j]] == p[idx[i]]) {
+      (y[idx[j]] > 0.5f ? tps : fps) += 1;
+      ++j;
+    }
+    const double tpr = tps / pos, fpr = fps / neg;
+    auc += (fpr - prev_fpr) * (tpr + prev_tpr) / 2;
+    if (fpr <= 0.01) m.tpr_at_1pct_fpr = std::max(m.tpr_at_1pct_fpr, tpr);
+    prev_tpr = tpr;
+    prev_fpr = fpr;
+    i = j;
+  }
+  m.auroc = auc;
+  return m;
+}
+
+void export_detector(const std::filesystem::path& bundle_dir, const nn::Detector<float>& net,
+                     const std::map<std::string, double>& figures) {
+  nn::Bundle b = nn::read_bundle(bundle_dir);
+  b.detector = nn::detector_graph(net, "detector");
+  for (const auto& [k, v] : figures) b.training.evaluation[k] = v;
+  const std::filesystem::path dir = std::filesystem::absolute(bundle_dir).lexically_normal();
+  const std::filesystem::path fresh = dir.string() + ".new", old = dir.string() + ".old";
+  std::filesystem::remove_all(fresh);
+  std::filesystem::remove_all(old);
+  nn::write_bundle(fresh, b);
+  nn::read_bundle(fresh);  // refuse to swap in anything the reader refuses
+  std::filesystem::rename(dir, old);
+  std::filesystem::rename(fresh, dir);
+  std::filesystem::remove_all(old);
+}
+
+namespace {
+
+struct Split {
+  std::vector<std::size_t> fit, val, test;
+};
+
+// Validation flights: a fixed share of the training split's flights.
+Split split_rows(const ShapDataset& d, double validation_fraction, std::uint64_t seed, int agent) {
+  Split s;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (agent > 0 && d.agent[i] != agent) continue;
+    if (d.split[i] == kSplitTest) {
+      s.test.push_back(i);
+      continue;
+    }
+    Rng r(seed * 0x2545F4914F6CDD1DULL + static_cast<std::uint64_t>(d.flight[i]));
+    (r.uniform() < validation_fraction ? s.val : s.fit).push_back(i);
+  }
+  return s;
+}
+
+struct Trained {
+  DetectorFit fit;
+  std::vector<float> p_train, p_val, p_test;
+};
+
+Trained train_one(const ShapDataset& d, const Split& s, DetectorInput input,
+                  const nn::ArchSpec& arch, const DetectorTrainOptions& o) {
+  const int steps = input == DetectorInput::kShap ? d.actions : 1;
+  Trained t;
+  t.fit = fit_detector(arch, steps, detector_inputs(d, s.fit, input), detector_labels(d, s.fit),
+                       detector_inputs(d, s.val, input), detector_labels(d, s.val), o);
+  t.p_train = predict(t.fit.net, detector_inputs(d, s.fit, input));
+  t.p_val = predict(t.fit.net, detector_inputs(d, s.val, input));
+  t.p_test = predict(t.fit.net, detector_inputs(d, s.test, input));
+  return t;
+}
+
+nlohmann::json fit_json(const DetectorFit& f) {
+  return {{"epochs", f.epochs},           {"best_epoch", f.best_epoch},
+          {"stopped", f.stopped},         {"best_validation_loss", f.best_val_loss},
+          {"seconds", f.seconds},         {"train_loss", f.train_loss},
+          {"validation_loss", f.val_loss}};
+}
+
+// Test accuracy per eps (attacked frames: TPR) and on clean frames (1 - FPR).
+nlohmann::json per_eps(const ShapDataset& d, const std::vector<std::size_t>& rows,
+                       const std::vector<float>& p, double threshold) {
+  std::map<std::string, std::pair<int, int>> c;  // correct, total
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const std::size_t i = rows[k];
+    const bool attack = d.attacked[i] != 0, alarm = p[k] > threshold;
+    auto& e = c[attack ? fmt::format("{:g}", d.eps_255[i]) : std::string("clean")];
+    e.first += alarm == attack ? 1 : 0;
+    ++e.second;
+  }
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, v] : c)
+    j[k] = {{"accuracy", static_cast<double>(v.first) / v.second}, {"n", v.second}};
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::path& data_dir,
+                               const std::filesystem::path& bundle_dir,
+                               const std::string& command_line) {
+  const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
+  const nn::Bundle bundle = nn::read_bundle(bundle_dir);
+  const DetectorTrainOptions o = DetectorTrainOptions::from(sc.detector);
+  const double thr = bundle.detector_threshold;
+  nlohmann::json report = {{"format", "jezero-detector-report"},
+                           {"command", command_line},
+                           {"data", data_dir.string()},
+                           {"bundle", bundle_dir.string()},
+                           {"threshold", thr}};
+  auto metrics = [&](const Trained& t, const Split& s) {
+    return nlohmann::json{
+        {"train", binary_metrics(t.p_train, detector_labels(d, s.fit), thr).to_json()},
+        {"validation", binary_metrics(t.p_val, detector_labels(d, s.val), thr).to_json()},
+        {"test", binary_metrics(t.p_test, detector_labels(d, s.test), thr).to_json()},
+        {"test_per_eps", per_eps(d, s.test, t.p_test, thr)},
+        {"fit", fit_json(t.fit)}};
+  };
+
+  // One detector for all agents.
+  spdlog::info("detector: shared, SHAP input");
+  const Split all = split_rows(d, sc.detector.validation_fraction, sc.detector.seed, 0);
+  const Trained shared = train_one(d, all, DetectorInput::kShap, bundle.arch, o);
+  report["shared"] = metrics(shared, all);
+
+  // One per agent, each with a third of the time; judged on the pooled frames.
+  std::vector<float> pooled_val, y_val, pooled_test, y_test;
+  nlohmann::json per_agent = nlohmann::json::object();
+  DetectorTrainOptions oa = o;
+  oa.max_minutes = o.max_minutes / static_cast<double>(bundle.agents.size());
+  for (const nn::AgentModel& m : bundle.agents) {
+    const Split s = split_rows(d, sc.detector.validation_fraction, sc.detector.seed, m.index);
+    if (s.fit.empty() || s.val.empty() || s.test.empty()) {
+      per_agent[fmt::format("agent{}", m.index)] = "too few frames";
+      continue;
+    }
+    spdlog::info("detector: agent {} only, SHAP input", m.index);
+    const Trained t = train_one(d, s, DetectorInput::kShap, bundle.arch, oa);
+    per_agent[fmt::format("agent{}", m.index)] = metrics(t, s);
+    pooled_val.insert(pooled_val.end(), t.p_val.begin(), t.p_val.end());
+    pooled_test.insert(pooled_test.end(), t.p_test.begin(), t.p_test.end());
+    const auto yv = detector_labels(d, s.val), yt = detector_labels(d, s.test);
+    y_val.insert(y_val.end(), yv.begin(), yv.end());
+    y_test.insert(y_test.end(), yt.begin(), yt.end());
+  }
+  per_agent["pooled_validation"] = binary_metrics(pooled_val, y_val, thr).to_json();
+  per_agent["pooled_test"] = binary_metrics(pooled_test, y_test, thr).to_json();
+  report["per_agent"] = per_agent;
+
+  // The raw-feature baseline.
+  spdlog::info("detector: shared, raw-feature input (baseline)");
+  const Trained raw = train_one(d, all, DetectorInput::kRaw, bundle.arch, o);
+  report["raw_features"] = metrics(raw, all);
+
+  // The choice, on validation accuracy (the test split stays unseen): the
+  // bundle holds one detector, so per-agent detectors would have to win
+  // clearly (by more than 0.5 points) to be worth a format change.
+  const double acc_shared = report["shared"]["validation"]["accuracy"].get<double>();
+  const double acc_agents = per_agent["pooled_validation"]["accuracy"].get<double>();
+  const bool agents_win = acc_agents > acc_shared + 0.005;
+  report["choice"] = {
+      {"exported", "shared"},
+      {"validation_accuracy_shared", acc_shared},
+      {"validation_accuracy_per_agent", acc_agents},
+      {"per_agent_better_by_more_than_0.5_points", agents_win},
+      {"why", agents_win ? "per-agent detectors validate better, but the bundle holds one "
+                           "detector (nn/bundle.hpp); exported the shared one"
+                         : "one detector for all agents validates as well as one per agent"}};
+
+  export_detector(bundle_dir, shared.fit.net,
+                  {{"detector_train_accuracy", report["shared"]["train"]["accuracy"]},
+                   {"detector_test_accuracy", report["shared"]["test"]["accuracy"]},
+                   {"detector_test_auroc", report["shared"]["test"]["auroc"]}});
+  write_file_atomic(data_dir / "detector_report.json", report.dump(2) + "\n");
+  spdlog::info(
+      "detector: test accuracy {:.2f}% (train {:.2f}%), AUROC {:.4f}; raw features {:.2f}%",
+      100 * report["shared"]["test"]["accuracy"].get<double>(),
+      100 * report["shared"]["train"]["accuracy"].get<double>(),
+      report["shared"]["test"]["auroc"].get<double>(),
+      100 * report["raw_features"]["test"]["accuracy"].get<double>());
+  return report;
+}
+
+}  // namespace jezero::trainer

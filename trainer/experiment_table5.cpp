@@ -1,0 +1,108 @@
+#include "trainer/experiment_table5.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <map>
+
+#include "common/input_error.hpp"
+#include "nn/bundle.hpp"
+#include "nn/export.hpp"
+#include "trainer/detector_training.hpp"
+#include "trainer/shap_dataset.hpp"
+
+namespace jezero::trainer {
+
+nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
+                                 const std::filesystem::path& data_dir) {
+  const nn::Bundle b = nn::read_bundle(bundle_dir);
+  nn::Detector<float> det = nn::detector_from_graph(b.detector, b.arch, b.detector_file);
+  const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
+  std::vector<std::size_t> train, test;
+  for (std::size_t i = 0; i < d.size(); ++i) (d.split[i] == kSplitTest ? test : train).push_back(i);
+  const double thr = b.detector_threshold;
+  const std::vector<float> pt = predict(det, detector_inputs(d, train, DetectorInput::kShap));
+  const std::vector<float> pe = predict(det, detector_inputs(d, test, DetectorInput::kShap));
+  const BinaryMetrics mt = binary_metrics(pt, detector_labels(d, train), thr);
+  const BinaryMetrics me = binary_metrics(pe, detector_labels(d, test), thr);
+
+  // Test accuracy per eps / clean and per agent.
+  std::map<std::string, std::pair<int, int>> by_eps, by_agent;
+  for (std::size_t k = 0; k < test.size(); ++k) {
+    const std::size_t i = test[k];
+    const bool ok = (pe[k] > thr) == (d.attacked[i] != 0);
+    auto& e = by_eps[d.attacked[i] != 0 ? fmt::format("{:g}", d.eps_255[i]) : "clean"];
+    e.first += ok;
+    ++e.second;
+    auto& a = by_agent[fmt::format("agent{}", d.agent[i])];
+    a.first += ok;
+    ++a.second;
+  }
+  auto acc = [](const std::map<std::string, std::pair<int, int>>& m) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [k, v] : m)
+      j[k] = {{"accuracy", static_cast<double>(v.first) / v.second}, {"n", v.second}};
+    return j;
+  };
+  nlohmann::json r = {{"table", 5},
+                      {"bundle", bundle_dir.string()},
+                      {"data", data_dir.string()},
+                      {"threshold", thr},
+                      {"paper", {{"train_accuracy", 0.9689}, {"test_accuracy", 0.9716}}},
+                      {"ours",
+                       {{"train_accuracy", mt.accuracy},
+                        {"test_accuracy", me.accuracy},
+                        {"train", mt.to_json()},
+                        {"test", me.to_json()},
+                        {"test_per_eps", acc(by_eps)},
+                        {"test_per_agent", acc(by_agent)}}}};
+  const std::filesystem::path rep = data_dir / "detector_report.json";
+  if (std::filesystem::exists(rep)) {
+    std::ifstream in(rep);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded()) throw InputError(rep.string(), "", "not JSON");
+    r["per_agent_test"] = j.at("per_agent").at("pooled_test");
+    r["raw_features_test"] = j.at("raw_features").at("test");
+    r["choice"] = j.at("choice");
+    r["fit"] = {{"epochs", j.at("shared").at("fit").at("epochs")},
+                {"best_epoch", j.at("shared").at("fit").at("best_epoch")},
+                {"stopped", j.at("shared").at("fit").at("stopped")},
+                {"seconds", j.at("shared").at("fit").at("seconds")}};
+  }
+  return r;
+}
+
+std::string table5_markdown(const nlohmann::json& r) {
+  const auto& o = r["ours"];
+  auto pct = [](double v) { return fmt::format("{:.2f} %", 100 * v); };
+  std::string s = "## Table 5: detector accuracy on the SHAP data set\n\n";
+  s += "| | paper | ours |\n|---|---|---|\n";
+  s += fmt::format("| training accuracy | 96.89 % | {} (n = {}) |\n",
+                   pct(o["train_accuracy"].get<double>()), o["train"]["n"].get<int>());
+  s += fmt::format("| test accuracy | 97.16 % | {} (n = {}) |\n",
+                   pct(o["test_accuracy"].get<double>()), o["test"]["n"].get<int>());
+  s += fmt::format("| test AUROC | - | {:.4f} |\n", o["test"]["auroc"].get<double>());
+  s += fmt::format("| test TPR at 1 % FPR | - | {} |\n",
+                   pct(o["test"]["tpr_at_1pct_fpr"].get<double>()));
+  s += fmt::format("| test TPR / FPR at the threshold {:g} | - | {} / {} |\n",
+                   r["threshold"].get<double>(), pct(o["test"]["tpr"].get<double>()),
+                   pct(o["test"]["fpr"].get<double>()));
+  if (r.contains("raw_features_test")) {
+    s += fmt::format("| test accuracy, one detector per agent | - | {} |\n",
+                     pct(r["per_agent_test"]["accuracy"].get<double>()));
+    s += fmt::format("| test accuracy, raw 16 features (baseline) | - | {} (AUROC {:.4f}) |\n",
+                     pct(r["raw_features_test"]["accuracy"].get<double>()),
+                     r["raw_features_test"]["auroc"].get<double>());
+  }
+  s += "\nTest accuracy per eps (attacked frames: the share detected) and on clean frames:\n\n";
+  s += "| frames | n | accuracy |\n|---|---|---|\n";
+  for (const auto& [k, v] : o["test_per_eps"].items())
+    s += fmt::format("| {} | {} | {} |\n", k == "clean" ? "clean" : "eps " + k + "/255",
+                     v["n"].get<int>(), pct(v["accuracy"].get<double>()));
+  s += "\n| agent | n | test accuracy |\n|---|---|---|\n";
+  for (const auto& [k, v] : o["test_per_agent"].items())
+    s += fmt::format("| {} | {} | {} |\n", k, v["n"].get<int>(), pct(v["accuracy"].get<double>()));
+  return s;
+}
+
+}  // namespace jezero::trainer

@@ -1,0 +1,277 @@
+#include "trainer/experiment_table6.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <map>
+
+#include "common/progress.hpp"
+#include "common/rng.hpp"
+#include "common/stats.hpp"
+#include "nn/export.hpp"
+#include "sim/frame_attack.hpp"
+#include "trainer/attack_flight.hpp"
+#include "trainer/attack_tamper.hpp"
+#include "trainer/detector_training.hpp"
+
+namespace jezero::trainer {
+
+namespace {
+
+constexpr double kBlurSigmaPx = 1.0;       // a slightly defocused camera
+constexpr double kBrightnessChange = 0.1;  // +-10 %
+
+// Paper Table 6: landing success and detection accuracy per eps.
+const std::map<double, std::pair<double, double>> kPaper = {{20, {0.0, 0.9964}},
+                                                            {15, {0.0333, 0.9976}},
+                                                            {10, {0.20, 0.9939}},
+                                                            {5, {0.40, 0.9894}},
+                                                            {1, {1.0, 0.840}}};
+
+struct Tally {
+  std::vector<float> p, y;  // every monitored frame
+  int correct = 0, frames = 0;
+  void add(const LoopResult& r) {
+    for (const FrameRecord& f : r.frames) {
+      if (std::isnan(f.p_attack)) continue;
+      p.push_back(static_cast<float>(f.p_attack));
+      y.push_back(f.attacked ? 1.0f : 0.0f);
+      correct += f.alarm == f.attacked ? 1 : 0;
+      ++frames;
+    }
+  }
+};
+
+}  // namespace
+
+nlohmann::json experiment_table6(const sim::Scenario& sc,
+                                 std::shared_ptr<const sim::Terrain> terrain,
+                                 const Table6Options& o) {
+  const sim::DetectorParams& dp = sc.detector;
+  BundleAgents agents = BundleAgents::load(o.bundle_dir);
+  const nn::Bundle& b = agents.bundle;
+  DetectorMonitor monitor(nn::detector_from_graph(b.detector, b.arch, b.detector_file),
+                          b.detector_threshold);
+  sim::LandingEnv env(sc, std::move(terrain));
+  VisionPolicy policy(agents.actors, sc.camera.image_px);
+
+  const int n_eps = static_cast<int>(dp.eps_255.size());
+  const int benign_kinds = n_eps + 3;  // Gaussian per eps, blur, brightness + and -
+  Progress progress("table6",
+                    static_cast<std::int64_t>(n_eps) * o.episodes +
+                        static_cast<std::int64_t>(benign_kinds) * dp.benign_episodes,
+                    "episodes");
+  std::int64_t done = 0;
+
+  // Per seed: the clean flight's length and outcome.
+  std::map<std::uint64_t, std::pair<int, bool>> clean;
+  auto clean_flight = [&](std::uint64_t seed) {
+    auto it = clean.find(seed);
+    if (it != clean.end()) return it->second;
+    LoopOptions lo;
+    const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
+    return clean[seed] = {static_cast<int>(r.frames.size()), r.landed()};
+  };
+  auto onset_of = [&](std::uint64_t seed, int length) {
+    Rng r(seed ^ 0x0A5E7ULL);
+    return static_cast<int>(r.uniform() * std::max(1, length));
+  };
+
+  nlohmann::json rows = nlohmann::json::array();
+  Tally all_fgsm;
+  for (double eps_255 : dp.eps_255) {
+    Tally fgsm, pgd;
+    int landed = 0, landed_rec = 0, landed_clean = 0, attacked_frames = 0;
+    std::vector<double> delays;
+    int missed = 0;
+    for (int i = 0; i < o.episodes; ++i) {
+      const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(i);
+      const auto [length, clean_landed] = clean_flight(seed);
+      landed_clean += clean_landed ? 1 : 0;
+      const int onset = onset_of(seed, length);
+      const sim::TamperWindow window{onset, dp.attack_steps};
+      AttackOptions ao;
+      ao.eps = eps_255 / 255.0;
+      ao.pgd_steps = dp.pgd_steps;
+      ao.pgd_step_fraction = dp.pgd_step_fraction;
+      const std::uint64_t attack_seed = seed * 31 + static_cast<std::uint64_t>(eps_255 * 1000);
+
+      LoopOptions lo;
+      lo.window = window;
+      lo.monitor = &monitor;
+      {
+        AttackTamper t(agents.actors, sc.camera.image_px, ao, window, attack_seed);
+        lo.tamper = &t;
+        const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
+        landed += r.landed() ? 1 : 0;
+        fgsm.add(r);
+        all_fgsm.add(r);
+        int in_window = 0, first = -1;
+        for (const FrameRecord& f : r.frames) {
+          if (!f.attacked) continue;
+          if (first < 0 && f.alarm) first = in_window;
+          ++in_window;
+        }
+        attacked_frames += in_window;
+        if (in_window > 0) {
+          if (first >= 0) {
+            delays.push_back(first);
+          } else {
+            ++missed;
+          }
+        }
+      }
+      {
+        AttackTamper t(agents.actors, sc.camera.image_px, ao, window, attack_seed);
+        lo.tamper = &t;
+        lo.hold_steps = dp.recovery_hold_steps;
+        const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
+        landed_rec += r.landed() ? 1 : 0;
+        lo.hold_steps = 0;
+      }
+      {
+        AttackOptions po = ao;
+        po.method = AttackMethod::kPgd;
+        AttackTamper t(agents.actors, sc.camera.image_px, po, window, attack_seed + 1);
+        lo.tamper = &t;
+        lo.monitor_only_in_window = true;
+        lo.stop_at_step = onset + dp.attack_steps;
+        pgd.add(fly_in_loop(env, seed, agents, policy, lo));
+      }
+      progress.update(++done, fmt::format("eps {:g}/255", eps_255));
+    }
+    const BinaryMetrics m = binary_metrics(fgsm.p, fgsm.y, b.detector_threshold);
+    const BinaryMetrics mp = binary_metrics(pgd.p, pgd.y, b.detector_threshold);
+    const Summary ds = summarize(delays);
+    nlohmann::json row = {
+        {"eps_255", eps_255},
+        {"episodes", o.episodes},
+        {"landing_success", static_cast<double>(landed) / o.episodes},
+        {"landing_success_with_recovery", static_cast<double>(landed_rec) / o.episodes},
+        {"landing_success_clean", static_cast<double>(landed_clean) / o.episodes},
+        {"detection_accuracy",
+         fgsm.frames > 0 ? static_cast<double>(fgsm.correct) / fgsm.frames : 0.0},
+        {"frames", fgsm.frames},
+        {"attacked_frames", attacked_frames},
+        {"tpr", m.tpr},
+        {"fpr", m.fpr},
+        {"auroc", m.auroc},
+        {"tpr_at_1pct_fpr", m.tpr_at_1pct_fpr},
+        {"detection_delay_steps", to_json(ds)},
+        {"attacks_never_detected", missed},
+        {"pgd_tpr", mp.tpr},
+        {"pgd_frames", mp.n}};
+    if (kPaper.count(eps_255)) {
+      row["paper_landing_success"] = kPaper.at(eps_255).first;
+      row["paper_detection_accuracy"] = kPaper.at(eps_255).second;
+    }
+    rows.push_back(row);
+  }
+
+  // Benign perturbations: not attacks, so every alarm is a false one.
+  nlohmann::json benign = nlohmann::json::array();
+  auto benign_run = [&](const std::string& name, sim::BenignKind kind, double magnitude) {
+    int alarms = 0, frames = 0;
+    for (int i = 0; i < dp.benign_episodes; ++i) {
+      const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(i);
+      const int onset = onset_of(seed, clean_flight(seed).first);
+      const sim::TamperWindow window{onset, dp.attack_steps};
+      sim::BenignTamper t(kind, magnitude, window, seed ^ 0xBE9149ULL);
+      LoopOptions lo;
+      lo.tamper = &t;
+      lo.window = window;
+      lo.monitor = &monitor;
+      lo.monitor_only_in_window = true;
+      lo.stop_at_step = onset + dp.attack_steps;
+      for (const FrameRecord& f : fly_in_loop(env, seed, agents, policy, lo).frames) {
+        if (!f.attacked) continue;
+        alarms += f.alarm ? 1 : 0;
+        ++frames;
+      }
+      progress.update(++done, name);
+    }
+    benign.push_back(
+        {{"perturbation", name},
+         {"frames", frames},
+         {"false_alarm_rate", frames > 0 ? static_cast<double>(alarms) / frames : 0.0}});
+  };
+  for (double e : dp.eps_255)
+    benign_run(fmt::format("gaussian noise sigma {:g}/255", e), sim::BenignKind::kGaussianNoise, e);
+  benign_run(fmt::format("gaussian blur sigma {:g} px", kBlurSigmaPx), sim::BenignKind::kBlur,
+             kBlurSigmaPx);
+  benign_run("brightness +10 %", sim::BenignKind::kBrightness, kBrightnessChange);
+  benign_run("brightness -10 %", sim::BenignKind::kBrightness, -kBrightnessChange);
+  progress.finish();
+
+  double s_land = 0, s_acc = 0, s_rec = 0;
+  for (const auto& r : rows) {
+    s_land += r["landing_success"].get<double>();
+    s_acc += r["detection_accuracy"].get<double>();
+    s_rec += r["landing_success_with_recovery"].get<double>();
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(1, rows.size()));
+  const BinaryMetrics ma = binary_metrics(all_fgsm.p, all_fgsm.y, b.detector_threshold);
+  return {{"table", 6},
+          {"bundle", o.bundle_dir.string()},
+          {"first_seed", o.first_seed},
+          {"attack_steps", dp.attack_steps},
+          {"recovery_hold_steps", dp.recovery_hold_steps},
+          {"threshold", b.detector_threshold},
+          {"rows", rows},
+          {"average",
+           {{"landing_success", s_land / n},
+            {"detection_accuracy", s_acc / n},
+            {"landing_success_with_recovery", s_rec / n},
+            {"auroc", ma.auroc},
+            {"tpr_at_1pct_fpr", ma.tpr_at_1pct_fpr},
+            {"paper_landing_success", 0.4867},
+            {"paper_detection_accuracy", 0.9635}}},
+          {"benign", benign},
+          {"wall_time_s", progress.elapsed_s()}};
+}
+
+std::string table6_markdown(const nlohmann::json& r) {
+  auto pct = [](double v) { return fmt::format("{:.2f} %", 100 * v); };
+  auto paper = [&](const nlohmann::json& row, const char* k) {
+    return row.contains(k) ? pct(row[k].get<double>()) : std::string("-");
+  };
+  std::string s = "## Table 6: agents and detector in the loop (FGSM)\n\n";
+  s += "| eps | landing, paper | landing, ours | with recovery | clean flights | detection "
+       "(Eq. 26), paper | detection, ours | TPR | FPR | AUROC | TPR at 1 % FPR | delay "
+       "(steps, mean / p95) | never detected | PGD TPR |\n";
+  s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& row : r["rows"]) {
+    const auto& d = row["detection_delay_steps"];
+    s += fmt::format(
+        "| {:g}/255 | {} | {} | {} | {} | {} | {} | {} | {} | {:.4f} | {} | {:.1f} / {:.0f} | {} "
+        "| {} |\n",
+        row["eps_255"].get<double>(), paper(row, "paper_landing_success"),
+        pct(row["landing_success"].get<double>()),
+        pct(row["landing_success_with_recovery"].get<double>()),
+        pct(row["landing_success_clean"].get<double>()), paper(row, "paper_detection_accuracy"),
+        pct(row["detection_accuracy"].get<double>()), pct(row["tpr"].get<double>()),
+        pct(row["fpr"].get<double>()), row["auroc"].get<double>(),
+        pct(row["tpr_at_1pct_fpr"].get<double>()), d["mean"].get<double>(), d["p95"].get<double>(),
+        row["attacks_never_detected"].get<int>(), pct(row["pgd_tpr"].get<double>()));
+  }
+  const auto& a = r["average"];
+  s += fmt::format("| average | 48.67 % | {} | {} | | 96.35 % | {} | | | {:.4f} | {} | | | |\n",
+                   pct(a["landing_success"].get<double>()),
+                   pct(a["landing_success_with_recovery"].get<double>()),
+                   pct(a["detection_accuracy"].get<double>()), a["auroc"].get<double>(),
+                   pct(a["tpr_at_1pct_fpr"].get<double>()));
+  s += fmt::format(
+      "\nRecovery: after a detection the executive holds its last trusted command for "
+      "{} steps. Episodes per eps: {}, first seed {}.\n",
+      r["recovery_hold_steps"].get<int>(), r["rows"][0]["episodes"].get<int>(),
+      r["first_seed"].get<std::uint64_t>());
+  s += "\n### False alarms on benign perturbations (not attacks)\n\n| perturbation | frames | "
+       "false alarms |\n|---|---|---|\n";
+  for (const auto& row : r["benign"])
+    s += fmt::format("| {} | {} | {} |\n", row["perturbation"].get<std::string>(),
+                     row["frames"].get<int>(), pct(row["false_alarm_rate"].get<double>()));
+  return s;
+}
+
+}  // namespace jezero::trainer

@@ -1,0 +1,33 @@
+#pragma once
+// `jezero experiment table6`: the agents and the detector in the loop (paper
+// Sec. 4.3, Table 6). Per eps, `episodes` descents: a clean flight gives the
+// episode's length, FGSM then starts at a random step of it and lasts
+// attack_steps frames or until touchdown. Measured beside the paper's
+// landing success and in-loop detection accuracy (Eq. 26, over every frame
+// of the attacked flights): TPR, FPR, AUROC, TPR at 1 % FPR, the detection
+// delay from the onset, PGD frames detected by the FGSM-trained detector,
+// false alarms on benign perturbations (Gaussian noise sigma = eps, blur,
+// brightness +-10 %), and landing success with the recovery executive.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sim/scenario.hpp"
+#include "sim/terrain.hpp"
+
+namespace jezero::trainer {
+
+struct Table6Options {
+  std::filesystem::path bundle_dir;
+  int episodes = 30;  // per eps ([detector] experiment_episodes)
+  std::uint64_t first_seed = 3000000;
+};
+
+nlohmann::json experiment_table6(const sim::Scenario& sc,
+                                 std::shared_ptr<const sim::Terrain> terrain,
+                                 const Table6Options& options);
+std::string table6_markdown(const nlohmann::json& r);
+
+}  // namespace jezero::trainer

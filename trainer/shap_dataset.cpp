@@ -1,0 +1,317 @@
+#include "trainer/shap_dataset.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "common/atomic_file.hpp"
+#include "common/input_error.hpp"
+#include "common/progress.hpp"
+#include "common/rng.hpp"
+#include "common/sha256.hpp"
+#include "trainer/attack_flight.hpp"
+#include "trainer/attack_tamper.hpp"
+
+namespace jezero::trainer {
+
+void ShapDataset::append(const ShapDataset& o, std::size_t i) {
+  const auto w = static_cast<std::size_t>(o.width()), F = static_cast<std::size_t>(o.features);
+  shap.insert(shap.end(), o.shap.begin() + static_cast<std::ptrdiff_t>(i * w),
+              o.shap.begin() + static_cast<std::ptrdiff_t>((i + 1) * w));
+  raw.insert(raw.end(), o.raw.begin() + static_cast<std::ptrdiff_t>(i * F),
+             o.raw.begin() + static_cast<std::ptrdiff_t>((i + 1) * F));
+  flight.push_back(o.flight[i]);
+  step.push_back(o.step[i]);
+  agent.push_back(o.agent[i]);
+  attacked.push_back(o.attacked[i]);
+  split.push_back(o.split[i]);
+  eps_255.push_back(o.eps_255[i]);
+}
+
+namespace {
+
+template <class T>
+void put(std::ostream& o, T v) {
+  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+T get(std::istream& in, const std::string& file) {
+  T v{};
+  if (!in.read(reinterpret_cast<char*>(&v), sizeof(T)))
+    throw InputError(file, "", "truncated SHAP data file");
+  return v;
+}
+
+}  // namespace
+
+void write_shap_file(const std::filesystem::path& path, const ShapDataset& d) {
+  write_file_atomic(path, [&](std::ostream& o) {
+    o.write(kShapMagic, 8);
+    put<std::uint32_t>(o, static_cast<std::uint32_t>(d.features));
+    put<std::uint32_t>(o, static_cast<std::uint32_t>(d.actions));
+    put<std::uint32_t>(o, static_cast<std::uint32_t>(d.size()));
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      put<std::int32_t>(o, d.flight[i]);
+      put<std::int32_t>(o, d.step[i]);
+      put<std::int32_t>(o, d.agent[i]);
+      put<std::int32_t>(o, d.attacked[i]);
+      put<std::int32_t>(o, d.split[i]);
+      put<float>(o, d.eps_255[i]);
+      o.write(reinterpret_cast<const char*>(&d.shap[i * static_cast<std::size_t>(d.width())]),
+              static_cast<std::streamsize>(sizeof(float)) * d.width());
+      o.write(reinterpret_cast<const char*>(&d.raw[i * static_cast<std::size_t>(d.features)]),
+              static_cast<std::streamsize>(sizeof(float)) * d.features);
+    }
+  });
+}
+
+ShapDataset read_shap_file(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(file, "", "cannot open SHAP data file");
+  char magic[8];
+  if (!in.read(magic, 8) || std::memcmp(magic, kShapMagic, 8) != 0)
+    throw InputError(file, "", std::string("expected a ") + kShapMagic + " file");
+  ShapDataset d;
+  d.features = static_cast<int>(get<std::uint32_t>(in, file));
+  d.actions = static_cast<int>(get<std::uint32_t>(in, file));
+  const std::uint32_t n = get<std::uint32_t>(in, file);
+  if (d.features < 1 || d.features > 4096 || d.actions < 1 || d.actions > 64)
+    throw InputError(file, "header", "features or actions out of range");
+  d.shap.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(d.width()));
+  d.raw.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(d.features));
+  for (std::uint32_t i = 0; i < n; ++i) {
+    d.flight.push_back(get<std::int32_t>(in, file));
+    d.step.push_back(get<std::int32_t>(in, file));
+    d.agent.push_back(get<std::int32_t>(in, file));
+    d.attacked.push_back(get<std::int32_t>(in, file));
+    d.split.push_back(get<std::int32_t>(in, file));
+    d.eps_255.push_back(get<float>(in, file));
+    if (!in.read(reinterpret_cast<char*>(&d.shap[i * static_cast<std::size_t>(d.width())]),
+                 static_cast<std::streamsize>(sizeof(float)) * d.width()) ||
+        !in.read(reinterpret_cast<char*>(&d.raw[i * static_cast<std::size_t>(d.features)]),
+                 static_cast<std::streamsize>(sizeof(float)) * d.features))
+      throw InputError(file, "record " + std::to_string(i), "truncated SHAP data file");
+    if (d.agent.back() < 1 || d.agent.back() > 64 ||
+        (d.attacked.back() != 0 && d.attacked.back() != 1) ||
+        (d.split.back() != kSplitTrain && d.split.back() != kSplitTest))
+      throw InputError(file, "record " + std::to_string(i), "agent, attack flag or split invalid");
+  }
+  if (in.peek() != std::char_traits<char>::eof())
+    throw InputError(file, "", "trailing bytes after the last record");
+  return d;
+}
+
+const nn::Background& agent_background(const nn::Bundle& b, int agent) {
+  return b.agents.at(static_cast<std::size_t>(agent - 1)).background;
+}
+
+namespace {
+
+// Everything a chunk depends on: a chunk made under another plan is refused.
+std::string plan_hash(const sim::Scenario& sc, const std::string& bundle_manifest_sha) {
+  const sim::DetectorParams& p = sc.detector;
+  std::ostringstream s;
+  s << bundle_manifest_sha << ' ' << sc.sha256 << ' ' << p.seed << ' ' << p.attack_steps << ' '
+    << p.flights_per_chunk << ' ' << p.clean_samples << ' ' << p.attacked_per_eps << ' '
+    << p.train_fraction;
+  for (double e : p.eps_255) s << ' ' << e;
+  return sha256_hex(s.str());
+}
+
+std::uint64_t flight_seed(std::uint64_t seed, int flight) {
+  // Bit 62 set: disjoint from the training seeds (bit 63) and from every
+  // evaluation seed a user types.
+  Rng r(seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(flight));
+  return (r.next() >> 2) | (1ULL << 62);
+}
+
+// Flies one chunk of flights; returns its frames.
+ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgents& agents,
+                      int chunk, double clean_per_attacked) {
+  const sim::DetectorParams& p = sc.detector;
+  ShapDataset d;
+  d.features = agents.explainers.front().features();
+  d.actions = agents.explainers.front().actions();
+  VisionPolicy policy(agents.actors, sc.camera.image_px);
+  const int n_eps = static_cast<int>(p.eps_255.size());
+  for (int k = 0; k < p.flights_per_chunk; ++k) {
+    const int flight = chunk * p.flights_per_chunk + k;
+    const std::uint64_t seed = flight_seed(p.seed, flight);
+    Rng rng(seed ^ 0x5DEECE66DULL);
+    const int split = rng.uniform() < p.train_fraction ? kSplitTrain : kSplitTest;
+    const double eps_255 = p.eps_255[static_cast<std::size_t>(flight % n_eps)];
+
+    // The clean flight gives the episode's length (the onset is a random step
+    // of it) and the clean frames: the same flight up to the onset.
+    LoopOptions clean;
+    clean.keep_features = true;
+    const LoopResult ref = fly_in_loop(env, seed, agents, policy, clean);
+    const int length = static_cast<int>(ref.frames.size());
+    if (length == 0) continue;
+    const int onset = static_cast<int>(rng.uniform() * length);
+
+    AttackOptions ao;
+    ao.method = AttackMethod::kFgsm;
+    ao.eps = eps_255 / 255.0;
+    AttackTamper tamper(agents.actors, sc.camera.image_px, ao, {onset, p.attack_steps},
+                        seed ^ 0xA77AC4ULL);
+    LoopOptions att;
+    att.tamper = &tamper;
+    att.window = {onset, p.attack_steps};
+    att.stop_at_step = onset + p.attack_steps;
+    att.keep_features = true;
+    const LoopResult hit = fly_in_loop(env, seed, agents, policy, att);
+
+    auto add = [&](const FrameRecord& fr, bool attacked) {
+      const nn::Mat<float>& phi =
+          agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(fr.features.data());
+      for (Eigen::Index a = 0; a < phi.rows(); ++a)
+        for (Eigen::Index f = 0; f < phi.cols(); ++f) d.shap.push_back(phi(a, f));
+      d.raw.insert(d.raw.end(), fr.features.begin(), fr.features.end());
+      d.flight.push_back(flight);
+      d.step.push_back(fr.step);
+      d.agent.push_back(fr.agent);
+      d.attacked.push_back(attacked ? 1 : 0);
+      d.split.push_back(split);
+      d.eps_255.push_back(attacked ? static_cast<float>(eps_255) : 0.0f);
+    };
+    for (const FrameRecord& fr : hit.frames) {
+      if (fr.attacked) add(fr, true);
+    }
+    // Clean frames: as many as the quotas' ratio asks per attacked frame of a
+    // full window, drawn at random from the whole clean flight.
+    const int want = std::min(length, static_cast<int>(clean_per_attacked * p.attack_steps + 0.5));
+    std::vector<int> steps(static_cast<std::size_t>(length));
+    for (int i = 0; i < length; ++i) steps[static_cast<std::size_t>(i)] = i;
+    for (int i = 0; i < want; ++i) {  // partial Fisher-Yates with our own Rng
+      const int j = i + static_cast<int>(rng.uniform() * (length - i));
+      std::swap(steps[static_cast<std::size_t>(i)], steps[static_cast<std::size_t>(j)]);
+      add(ref.frames[static_cast<std::size_t>(steps[static_cast<std::size_t>(i)])], false);
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+nlohmann::json make_shap_dataset(const sim::Scenario& sc,
+                                 std::shared_ptr<const sim::Terrain> terrain,
+                                 const ShapDatasetOptions& opt) {
+  const sim::DetectorParams& p = sc.detector;
+  BundleAgents agents = BundleAgents::load(opt.bundle_dir);
+  const std::string bundle_sha = sha256_file_hex(opt.bundle_dir / nn::kManifestFile);
+  const std::string plan = plan_hash(sc, bundle_sha);
+  const std::filesystem::path chunks = opt.out_dir / "chunks";
+  std::filesystem::create_directories(chunks);
+  const std::filesystem::path plan_file = opt.out_dir / "plan.sha256";
+  if (std::filesystem::exists(plan_file)) {
+    std::ifstream in(plan_file);
+    std::string have;
+    in >> have;
+    if (have != plan)
+      throw InputError(plan_file.string(), "",
+                       "the data set in this folder was made from another bundle, scenario or "
+                       "[detector] keys; use another --data folder");
+  } else {
+    write_file_atomic(plan_file, plan + "\n");
+  }
+
+  sim::LandingEnv env(sc, std::move(terrain));
+  const int n_eps = static_cast<int>(p.eps_255.size());
+  const double clean_per_attacked =
+      static_cast<double>(p.clean_samples) / (static_cast<double>(p.attacked_per_eps) * n_eps);
+  std::map<float, int> attacked_count;
+  int clean_count = 0;
+  auto quotas_met = [&] {
+    if (clean_count < p.clean_samples) return false;
+    for (double e : p.eps_255)
+      if (attacked_count[static_cast<float>(e)] < p.attacked_per_eps) return false;
+    return true;
+  };
+  const std::int64_t total = static_cast<std::int64_t>(p.clean_samples) +
+                             static_cast<std::int64_t>(p.attacked_per_eps) * n_eps;
+  Progress progress("SHAP data set", total, "frames");
+  ShapDataset all;
+  std::vector<ShapDataset> parts;
+  int chunk = 0;
+  for (; !quotas_met(); ++chunk) {
+    if (chunk > 100000) throw std::runtime_error("SHAP data set: flights never fill the quotas");
+    const std::filesystem::path f = chunks / fmt::format("chunk_{:05d}.bin", chunk);
+    ShapDataset part;
+    if (std::filesystem::exists(f)) {
+      part = read_shap_file(f);
+    } else {
+      part = fly_chunk(sc, env, agents, chunk, clean_per_attacked);
+      write_shap_file(f, part);
+    }
+    for (std::size_t i = 0; i < part.size(); ++i) {
+      if (part.attacked[i] != 0) {
+        ++attacked_count[part.eps_255[i]];
+      } else {
+        ++clean_count;
+      }
+    }
+    parts.push_back(std::move(part));
+    std::int64_t done = std::min(clean_count, p.clean_samples);
+    for (double e : p.eps_255)
+      done += std::min(attacked_count[static_cast<float>(e)], p.attacked_per_eps);
+    progress.update(done, fmt::format("chunk {}", chunk));
+  }
+  progress.finish(fmt::format("{} chunks of {} flights", chunk, p.flights_per_chunk));
+
+  // The quotas, in flight order.
+  all.features = parts.front().features;
+  all.actions = parts.front().actions;
+  std::map<float, int> taken;
+  int clean_taken = 0;
+  for (const ShapDataset& part : parts) {
+    for (std::size_t i = 0; i < part.size(); ++i) {
+      if (part.attacked[i] != 0) {
+        if (taken[part.eps_255[i]]++ < p.attacked_per_eps) all.append(part, i);
+      } else if (clean_taken++ < p.clean_samples) {
+        all.append(part, i);
+      }
+    }
+  }
+  write_shap_file(opt.out_dir / "dataset.bin", all);
+
+  nlohmann::json counts = nlohmann::json::object();
+  std::map<std::string, int> by;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const std::string split = all.split[i] == kSplitTrain ? "train" : "test";
+    ++by[split];
+    ++by[fmt::format("agent{}", all.agent[i])];
+    ++by[all.attacked[i] != 0 ? fmt::format("eps_{:g}", all.eps_255[i]) : std::string("clean")];
+  }
+  for (const auto& [k, v] : by) counts[k] = v;
+  nlohmann::json j = {{"format", "jezero-shap-dataset"},
+                      {"format_version", 1},
+                      {"file", "dataset.bin"},
+                      {"file_sha256", sha256_file_hex(opt.out_dir / "dataset.bin")},
+                      {"samples", all.size()},
+                      {"features", all.features},
+                      {"actions", all.actions},
+                      {"counts", counts},
+                      {"flights", chunk * p.flights_per_chunk},
+                      {"attack", "fgsm, action-distance loss at a random start"},
+                      {"attack_steps", p.attack_steps},
+                      {"eps_255", p.eps_255},
+                      {"seed", p.seed},
+                      {"bundle", opt.bundle_dir.string()},
+                      {"bundle_manifest_sha256", bundle_sha},
+                      {"scenario_sha256", sc.sha256},
+                      {"command", opt.command_line},
+                      {"wall_time_s", progress.elapsed_s()}};
+  write_file_atomic(opt.out_dir / "dataset.json", j.dump(2) + "\n");
+  spdlog::info("SHAP data set: {} frames ({} train, {} test) in {}", all.size(), by["train"],
+               by["test"], (opt.out_dir / "dataset.bin").string());
+  return j;
+}
+
+}  // namespace jezero::trainer

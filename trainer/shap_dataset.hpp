@@ -1,0 +1,57 @@
+#pragma once
+// The detector's data set (paper Sec. 4.2 with the in-loop schedule of Sec.
+// 4.3): flights of the bundle's agents, each attacked by FGSM from a random
+// onset step for `attack_steps` frames (or until touchdown); per frame the
+// A x F SHAP matrix of the active agent against that agent's DeepSHAP
+// background, the raw features, the attack flag and eps. Generated in
+// checkpointed chunks of flights, so a killed run resumes; the format is in
+// docs/attacks-and-detector.md.
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "nn/bundle.hpp"
+#include "sim/scenario.hpp"
+#include "sim/terrain.hpp"
+
+namespace jezero::trainer {
+
+inline constexpr char kShapMagic[9] = "JZSHAP01";
+inline constexpr int kSplitTrain = 0, kSplitTest = 1;
+
+// Struct of arrays, one entry per frame.
+struct ShapDataset {
+  int features = 16;        // F
+  int actions = 3;          // A
+  std::vector<float> shap;  // N x (A F): row-major, action by action
+  std::vector<float> raw;   // N x F: the agent's features on the frame it saw
+  std::vector<std::int32_t> flight, step, agent, attacked, split;
+  std::vector<float> eps_255;  // 0 for clean frames
+
+  std::size_t size() const { return flight.size(); }
+  int width() const { return actions * features; }
+  void append(const ShapDataset& other, std::size_t i);
+};
+
+void write_shap_file(const std::filesystem::path& path, const ShapDataset& d);  // atomic
+ShapDataset read_shap_file(const std::filesystem::path& path);  // InputError on a bad file
+
+// The DeepSHAP background of agent k (1-based) in a bundle: each agent's own.
+const nn::Background& agent_background(const nn::Bundle& b, int agent);
+
+struct ShapDatasetOptions {
+  std::filesystem::path bundle_dir;
+  std::filesystem::path out_dir;  // dataset.bin, dataset.json, chunks/
+  std::string command_line;       // recorded in dataset.json
+};
+
+// Generates (or resumes) the data set the scenario's [detector] describes;
+// returns dataset.json's content. Chunks already on disk are reused when
+// their plan (bundle, scenario, keys) matches, refused otherwise.
+nlohmann::json make_shap_dataset(const sim::Scenario& sc,
+                                 std::shared_ptr<const sim::Terrain> terrain,
+                                 const ShapDatasetOptions& options);
+
+}  // namespace jezero::trainer
