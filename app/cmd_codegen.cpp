@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -33,6 +34,7 @@ struct CodegenOptions {
   int episodes = 10;
   std::uint64_t seed = 1000;
   int shap_frames = 64;
+  bool check = false;  // compare with --out instead of writing it
 };
 
 std::vector<std::uint8_t> bytes_of(const cv::Mat& m) {
@@ -90,8 +92,22 @@ void run_codegen(const CodegenOptions& o) {
   }
   codegen::QuantiseOptions qo;
   qo.shap_frames = o.shap_frames;
+  const auto start = std::chrono::steady_clock::now();
   const codegen::Generated g =
       codegen::generate(std::filesystem::path(o.bundle), cal.frames, cal.note, qo);
+  spdlog::info("generation (quantise, emit, errors) took {:.1f} s",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  if (o.check) {
+    const std::vector<std::string> diff = codegen::diff_generated(g, o.out);
+    for (const auto& d : diff) spdlog::error("{}", d);
+    if (!diff.empty())
+      throw std::runtime_error(fmt::format(
+          "{} differs from what {} generates ({} files); regenerate it with the same command "
+          "without --check",
+          o.out, o.bundle, diff.size()));
+    spdlog::info("{} holds exactly the {} generated files", o.out, g.emitted.files.size());
+    return;
+  }
   codegen::write_generated(g, o.out);
   for (const auto& a : g.errors.agents)
     spdlog::info(
@@ -122,6 +138,8 @@ void register_codegen(CLI::App& app) {
   cmd->add_option("--shap-frames", o->shap_frames, "frames per agent that calibrate DeepSHAP")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  cmd->add_flag("--check", o->check,
+                "regenerate in memory and fail on any byte difference with --out (CI)");
   cmd->callback([o] { run_codegen(*o); });
 }
 

@@ -98,8 +98,9 @@ void run_explain(ExplainOptions o) {
   const nn::Vec<double> x =
       Eigen::Map<const nn::Vec<double>>(fv.data(), static_cast<Eigen::Index>(fv.size()));
   const nn::Mlp<double> head = nn::actor_head_from_graph(agent.graph, agent.file);
-  const nn::Mat<double> phi = nn::deep_shap(head, x, b.background);
-  const nn::Vec<double> fx = nn::head_output(head, x), ef = nn::expected_output(head, b.background);
+  const nn::Mat<double> phi = nn::deep_shap(head, x, agent.background);
+  const nn::Vec<double> fx = nn::head_output(head, x),
+                        ef = nn::expected_output(head, agent.background);
   // Detector on the SHAP matrix: [3, 1, F], row k = action k.
   const int F = static_cast<int>(phi.cols());
   nn::Value<double> s{{3, 1, F}, std::vector<double>(static_cast<std::size_t>(3 * F))};
@@ -110,8 +111,8 @@ void run_explain(ExplainOptions o) {
                               .at(nn::kAttackProb)
                               .data[0];
 
-  fmt::print("agent {} DeepSHAP ({} background samples{})\n", o.agent, b.background.size(),
-             b.background.summary ? ", weighted" : "");
+  fmt::print("agent {} DeepSHAP ({} background samples{})\n", o.agent, agent.background.size(),
+             agent.background.summary ? ", weighted" : "");
   fmt::print("{:>8}", "feature");
   for (int i = 0; i < F; ++i) fmt::print(" {:>10}", i);
   fmt::print(" | {:>10} {:>9} {:>9}\n", "sum", "f(x)", "E[f(b)]");

@@ -72,12 +72,12 @@ void run_inspect(const InspectOptions& o) {
     fmt::print("  agent {} ({}), altitude [{}, {})\n", a.index, a.file, band(a.band.min_m),
                band(a.band.max_m));
     print_graph(a.graph, a.file);
+    fmt::print("    DeepSHAP background ({}): {} samples of {} features{}\n", a.background_file,
+               a.background.size(), a.background.features.rows(),
+               a.background.summary ? ", weighted summary" : "");
   }
   fmt::print("  detector ({}), threshold {}\n", b.detector_file, b.detector_threshold);
   print_graph(b.detector, b.detector_file);
-  fmt::print("  DeepSHAP background ({}): {} samples of {} features{}\n", b.background_file,
-             b.background.size(), b.background.features.rows(),
-             b.background.summary ? ", weighted summary" : "");
   fmt::print("  training: {} (seed {}, {:.1f} s)\n", b.training.command, b.training.seed,
              b.training.wall_time_s);
   for (const auto& [k, v] : b.training.evaluation) fmt::print("    {} = {}\n", k, v);

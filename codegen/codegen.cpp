@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "common/atomic_file.hpp"
 #include "common/sha256.hpp"
@@ -32,6 +34,31 @@ Generated generate(const std::filesystem::path& bundle_dir,
 void write_generated(const Generated& g, const std::filesystem::path& out) {
   std::filesystem::create_directories(out);
   for (const auto& [name, text] : g.emitted.files) write_file_atomic(out / name, text);
+}
+
+std::vector<std::string> diff_generated(const Generated& g, const std::filesystem::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& [name, text] : g.emitted.files) {
+    const std::filesystem::path p = dir / name;
+    std::ifstream in(p, std::ios::binary);
+    if (!in) {
+      out.push_back(name + ": missing from " + dir.string());
+      continue;
+    }
+    const std::string have{std::istreambuf_iterator<char>(in), {}};
+    if (have == text) continue;
+    std::size_t line = 1, i = 0;
+    while (i < have.size() && i < text.size() && have[i] == text[i]) line += have[i++] == '\n';
+    out.push_back(name + ": differs from line " + std::to_string(line) + " (" +
+                  std::to_string(have.size()) + " bytes committed, " + std::to_string(text.size()) +
+                  " regenerated)");
+  }
+  if (std::filesystem::is_directory(dir))
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (e.is_regular_file() && !g.emitted.files.count(e.path().filename().string()))
+        out.push_back(e.path().filename().string() + ": in " + dir.string() + " but not generated");
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 std::vector<FramePair> synthetic_frames(int px, int count, std::uint64_t seed) {

@@ -33,6 +33,12 @@ Generated generate(const std::filesystem::path& bundle_dir,
 // removes nothing else.
 void write_generated(const Generated& g, const std::filesystem::path& out);
 
+// The differences between what `g` emits and the folder `dir` (the committed
+// generated/): a line per emitted file that is missing or differs (with the
+// first differing line) and per regular file in `dir` that is not emitted.
+// Empty when the folder holds exactly the emitted bytes.
+std::vector<std::string> diff_generated(const Generated& g, const std::filesystem::path& dir);
+
 // Deterministic stand-in frames (smooth colour fields with texture) for
 // bundles and tests that must not depend on the simulator.
 std::vector<FramePair> synthetic_frames(int px, int count, std::uint64_t seed);

@@ -104,34 +104,56 @@ std::int64_t layer_arrays(std::string& s, const std::string& prefix, const QLaye
   return static_cast<std::int64_t>(l.w.size() * 2 + l.b.size() * (l.acc64 ? 8 : 4));
 }
 
-std::string head_call(const QLayer& l, const std::string& p, const std::string& in,
-                      const std::string& pre, const std::string& post) {
-  std::string s = fmt::format("  target::dense<{}, {}, {}>({}, {}W, {}B, {}, Act::None, {});\n",
-                              l.in, l.out, acc_type(l.acc64), in, p, p, l.shift(), pre);
+bool is_table(QAct a) { return a == QAct::Tanh || a == QAct::Sigmoid; }
+
+// One head layer: the stored output y (the table input for tanh / sigmoid)
+// and the wide pre-activation z, then the table into post.
+std::string head_call(const QLayer& l, const QShapLayer& sl, const std::string& p,
+                      const std::string& in, const std::string& y, const std::string& post,
+                      const std::string& z) {
+  std::string s =
+      fmt::format("  target::dense_trace<{}, {}, {}>({}, {}W, {}B, {}, {}, {}, {}, {});\n", l.in,
+                  l.out, acc_type(l.acc64), in, p, p, l.shift(),
+                  is_table(l.act) ? "Act::None" : act_of(l.act), l.acc_frac() - sl.wide_frac, y, z);
   if (l.act == QAct::Tanh)
-    s += fmt::format("  target::apply_table<{}>(kTanhTable, {}, {});\n", l.out, pre, post);
+    s += fmt::format("  target::apply_table<{}>(kTanhTable, {}, {});\n", l.out, y, post);
   else if (l.act == QAct::Sigmoid)
-    s += fmt::format("  target::apply_table<{}>(kSigmoidTable, {}, {});\n", l.out, pre, post);
-  else
-    s += fmt::format("  target::activate_all<{}>({}, {}, {});\n", l.out, act_of(l.act), pre, post);
+    s += fmt::format("  target::apply_table<{}>(kSigmoidTable, {}, {});\n", l.out, y, post);
   return s;
+}
+
+// Offsets inside a head trace: y_l, post_l (= y_l unless a table follows)
+// in int16 words of the trace, and z_l in int32 words of the wide trace.
+struct TraceSlot {
+  int y = 0, post = 0, wide = 0;
+};
+
+std::vector<TraceSlot> trace_layout(const QAgent& a) {
+  std::vector<TraceSlot> t;
+  int off = 0, wide = 0;
+  for (const QLayer& l : a.head) {
+    const bool table = is_table(l.act);
+    t.push_back({off, table ? off + l.out : off, wide});
+    off += (table ? 2 : 1) * l.out;
+    wide += l.out;
+  }
+  return t;
 }
 
 int trace_words(const QAgent& a) {
   int n = 0;
-  for (const QLayer& l : a.head) n += 2 * l.out;
+  for (const QLayer& l : a.head) n += (is_table(l.act) ? 2 : 1) * l.out;
   return n;
 }
 
-// Word offsets of pre_l and post_l inside a head trace.
-std::vector<std::pair<int, int>> trace_layout(const QAgent& a) {
-  std::vector<std::pair<int, int>> t;
-  int off = 0;
-  for (const QLayer& l : a.head) {
-    t.emplace_back(off, off + l.out);
-    off += 2 * l.out;
+int wide_words(const QFlight& q) {
+  int n = 0;
+  for (const QAgent& a : q.agents) {
+    int m = 0;
+    for (const QLayer& l : a.head) m += l.out;
+    n = std::max(n, m);
   }
-  return t;
+  return n;
 }
 
 std::vector<Buffer> gnc_buffers(const QFlight& q) {
@@ -189,14 +211,21 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
   s += fmt::format(
       "// DeepSHAP background: {} samples at the features format Q{}, and the\n"
       "// head's pre/post activations on them.\n",
-      q.background, a.extractor.back().out_frac);
-  s += array("int16_t", P + "BgFeatures", q.bg_features[static_cast<std::size_t>(a.index - 1)]);
-  rom += static_cast<std::int64_t>(q.bg_features[static_cast<std::size_t>(a.index - 1)].size() * 2);
+      a.background, a.extractor.back().out_frac);
+  s += array("int16_t", P + "BgFeatures", a.bg_features);
+  s += "// Their weights at Q16 (sum 65536).\n" +
+       array("int32_t", P + "BgWeightsQ16", a.bg_weights_q16);
+  rom += static_cast<std::int64_t>(a.bg_features.size() * 2 + a.bg_weights_q16.size() * 4);
   for (std::size_t l = 0; l < a.head.size(); ++l) {
     if (a.head[l].act == QAct::None) continue;
-    s += array("int16_t", P + "BgPre" + std::to_string(l), a.shap[l].bg_pre);
-    s += array("int16_t", P + "BgPost" + std::to_string(l), a.shap[l].bg_post);
-    rom += static_cast<std::int64_t>(4 * a.shap[l].bg_pre.size());
+    s += fmt::format("// head{}: wide pre-activations at Q{}{}.\n", l, a.shap[l].wide_frac,
+                     a.head[l].act == QAct::Tanh ? " and tanh outputs at Q15" : "");
+    s += array("int32_t", P + "BgWide" + std::to_string(l), a.shap[l].bg_wide);
+    rom += static_cast<std::int64_t>(4 * a.shap[l].bg_wide.size());
+    if (a.head[l].act == QAct::Tanh) {
+      s += array("int16_t", P + "BgPost" + std::to_string(l), a.shap[l].bg_post);
+      rom += static_cast<std::int64_t>(2 * a.shap[l].bg_post.size());
+    }
   }
   s += "\n}  // namespace\n\n";
 
@@ -236,23 +265,26 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
   }
   s += "}\n\n";
 
-  // Head: trace = pre0 post0 pre1 post1 ...
+  // Head: trace = y0 [post0] y1 [post1] ..., wide = z0 z1 ...
   const auto tl = trace_layout(a);
-  s += fmt::format("void agent{}_head(const int16_t* features, int16_t* trace) {{\n", k);
+  s += fmt::format("void agent{}_head(const int16_t* features, int16_t* trace, int32_t* wide) {{\n",
+                   k);
   for (std::size_t l = 0; l < a.head.size(); ++l)
-    s += head_call(a.head[l], P + "Head" + std::to_string(l),
-                   l == 0 ? "features" : fmt::format("trace + {}", tl[l - 1].second),
-                   fmt::format("trace + {}", tl[l].first), fmt::format("trace + {}", tl[l].second));
+    s += head_call(a.head[l], a.shap[l], P + "Head" + std::to_string(l),
+                   l == 0 ? "features" : fmt::format("trace + {}", tl[l - 1].post),
+                   fmt::format("trace + {}", tl[l].y), fmt::format("trace + {}", tl[l].post),
+                   fmt::format("wide + {}", tl[l].wide));
   s += "}\n\n";
 
   // DeepSHAP.
-  const int A = q.actions, F = q.features, N = q.background;
+  const int A = q.actions, F = q.features, N = a.background;
   s += fmt::format(
-      "void agent{}_shap(const int16_t* features, int16_t* arena, int64_t* acc, int16_t* shap) {{\n"
+      "void agent{}_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t* acc,\n"
+      "                  int16_t* shap) {{\n"
       "  int16_t* const trace = arena + {};\n"
       "  int16_t* const r = arena + {};\n"
       "  int16_t* const buf[2] = {{arena + {}, arena + {}}};\n"
-      "  agent{}_head(features, trace);\n"
+      "  agent{}_head(features, trace, wide);\n"
       "  target::zero_all<{}>(acc);\n"
       "  for (int j = 0; j < {}; ++j) {{\n"
       "    target::identity_q14<{}>(buf[0]);\n",
@@ -263,16 +295,18 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
     const QLayer& d = a.head[l];
     const QShapLayer& sl = a.shap[l];
     const std::string L = std::to_string(l);
-    if (d.act != QAct::None) {
+    if (d.act == QAct::LeakyRelu)
+      s += fmt::format("    target::rescale_leaky_all<{}>(wide + {}, {}BgWide{} + j * {}, r);\n",
+                       d.out, tl[l].wide, P, L, d.out);
+    else if (d.act == QAct::Tanh)
       s += fmt::format(
-          "    target::rescale_all<{}>(trace + {}, trace + {}, {}BgPre{} + j * {}, {}BgPost{} + j "
-          "* {}, "
-          "{}, {}, r);\n"
-          "    target::scale_columns<{}, {}>(buf[{}], r);\n",
-          d.out, tl[l].first, tl[l].second, P, L, d.out, P, L, d.out,
-          target::kRescaleFrac + d.out_frac - d.post_frac(),
-          d.act == QAct::Tanh ? "target::Deriv::Tanh" : "target::Deriv::LeakyRelu", A, d.out, cur);
-    }
+          "    target::rescale_tanh_all<{}>(trace + {}, {}BgPost{} + j * {}, wide + {}, {}BgWide{} "
+          "+ j * {}, {}, r);\n",
+          d.out, tl[l].post, P, L, d.out, tl[l].wide, P, L, d.out, sl.wide_frac);
+    else if (d.act != QAct::None)
+      throw std::runtime_error("emit: head activation without a rescale rule");
+    if (d.act != QAct::None)
+      s += fmt::format("    target::scale_columns<{}, {}>(buf[{}], r);\n", A, d.out, cur);
     s += fmt::format(
         "    target::backprop_dense<{}, {}, {}, {}>(buf[{}], {}Head{}W, {}, buf[{}]);\n", A, d.out,
         d.in, acc_type(sl.acc64), cur, P, L, g_frac + d.w_frac - sl.m_frac, 1 - cur);
@@ -282,12 +316,12 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
   const int final_shift = 16 + a.shap.front().m_frac + a.extractor.back().out_frac - q.shap_frac;
   s += fmt::format(
       "    target::shap_accumulate<{}, {}>(buf[{}], features, {}BgFeatures + j * {}, "
-      "kBgWeightsQ16[j], "
+      "{}BgWeightsQ16[j], "
       "acc);\n"
       "  }}\n"
       "  target::requant_all<{}>(acc, {}, shap);\n"
       "}}\n\n}}  // namespace jezero::generated\n",
-      A, F, cur, P, F, A * F, final_shift);
+      A, F, cur, P, F, P, A * F, final_shift);
   if (final_shift < 0 || final_shift > 62)
     throw std::runtime_error("emit: SHAP shift out of range");
   return s;
@@ -337,9 +371,11 @@ std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& ro
 std::string api_header(const QFlight& q, const Emitted& e) {
   std::string s = banner(q, "The flight API: what the executive calls (docs/codegen.md).");
   s += "#pragma once\n#include <cstdint>\n\n#include \"target/fixed.hpp\"\n\n" + abi_assert();
-  std::string ff;
-  for (const QAgent& a : q.agents)
+  std::string ff, nbg;
+  for (const QAgent& a : q.agents) {
     ff += fmt::format("{}{}", ff.empty() ? "" : ", ", a.extractor.back().out_frac);
+    nbg += fmt::format("{}{}", nbg.empty() ? "" : ", ", a.background);
+  }
   s += fmt::format(
       "\nnamespace jezero::generated {{\n\n"
       "inline constexpr int kFramePx = {};                        // px, square RGB frames\n"
@@ -348,7 +384,8 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "inline constexpr int kFeatures = {};\n"
       "inline constexpr int kActions = {};\n"
       "inline constexpr int kAgents = {};\n"
-      "inline constexpr int kBackground = {};                     // DeepSHAP background samples\n"
+      "inline constexpr int kBackground[kAgents] = {{{}}};  // DeepSHAP background samples of "
+      "agent k\n"
       "inline constexpr int kFeaturesFrac[kAgents] = {{{}}};  // features of agent k are "
       "Q(kFeaturesFrac[k-1])\n"
       "inline constexpr int kActionsFrac = 15;                   // actions in [-1, 1] at Q15\n"
@@ -360,8 +397,9 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "inline constexpr double kThrustZMaxN = {};              // N: Fz = (a2 / 2^15 + 1) / 2 * "
       "kThrustZMaxN\n"
       "// Static working memory (bytes) the two tasks use, declared in jezero_flight.cpp.\n"
-      "inline constexpr int kGncArenaBytes = {};\n"
-      "inline constexpr int kMonitorArenaBytes = {};  // arena + the int64 SHAP accumulator\n"
+      "inline constexpr int kGncArenaBytes = {};  // arena + the int32 wide head trace\n"
+      "inline constexpr int kMonitorArenaBytes = {};  // arena + wide trace + int64 SHAP "
+      "accumulator\n"
       "inline constexpr int32_t kErrBadAgent = -1;\n\n"
       "// 1-based agent flying at this altitude above the landing site (cm).\n"
       "int32_t select_agent(int32_t altitude_cm);\n\n"
@@ -382,9 +420,10 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "                  int16_t shap_out[kActions * kFeatures]);\n"
       "int16_t detector_step(const int16_t shap[kActions * kFeatures]);\n\n"
       "}}  // namespace jezero::generated\n",
-      q.px, q.px * q.px * q.channels, q.features, q.actions, q.agents.size(), q.background, ff,
-      q.shap_frac, q.detector.threshold_q15, q.thrust_xy_max_n, q.thrust_z_max_n, 2 * e.gnc.words,
-      2 * e.monitor.words + 8 * q.actions * q.features);
+      q.px, q.px * q.px * q.channels, q.features, q.actions, q.agents.size(), nbg, ff, q.shap_frac,
+      q.detector.threshold_q15, q.thrust_xy_max_n, q.thrust_z_max_n,
+      2 * e.gnc.words + 4 * wide_words(q),
+      2 * e.monitor.words + 4 * wide_words(q) + 8 * q.actions * q.features);
   return s;
 }
 
@@ -396,14 +435,14 @@ std::string internal_header(const QFlight& q) {
   s +=
       fmt::format("extern const int16_t kTanhTable[{}];\nextern const int16_t kSigmoidTable[{}];\n",
                   target::kTableEntries, target::kTableEntries);
-  s += fmt::format("extern const int32_t kBgWeightsQ16[{}];\n\n", std::max(1, q.background));
+  s += "\n";
   for (const QAgent& a : q.agents)
     s += fmt::format(
         "void agent{0}_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,\n"
         "                     int16_t* features);\n"
-        "void agent{0}_head(const int16_t* features, int16_t* trace);\n"
-        "void agent{0}_shap(const int16_t* features, int16_t* arena, int64_t* acc, int16_t* "
-        "shap);\n",
+        "void agent{0}_head(const int16_t* features, int16_t* trace, int32_t* wide);\n"
+        "void agent{0}_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t* acc,\n"
+        "                 int16_t* shap);\n",
         a.index);
   s += "int16_t detector_run(const int16_t* shap, int16_t* arena);\n\n}  // namespace "
        "jezero::generated\n";
@@ -411,16 +450,13 @@ std::string internal_header(const QFlight& q) {
 }
 
 std::string tables_file(const QFlight& q) {
-  std::string s =
-      banner(q, "tanh and sigmoid tables (Q12 in, Q15 out, 512 segments) and background weights.");
+  std::string s = banner(q, "tanh and sigmoid tables (Q12 in, Q15 out, 512 segments).");
   s +=
       "#include \"jezero_internal.hpp\"\n\n" + abi_assert() + "\nnamespace jezero::generated {\n\n";
   s += "// tanh(-8 + s / 32) at Q15, s = 0..512\n" +
        array("int16_t", fmt::format("kTanhTable"), q.tanh_table);
   s += "// sigmoid(-8 + s / 32) at Q15, s = 0..512\n" +
        array("int16_t", "kSigmoidTable", q.sigmoid_table);
-  s += "// DeepSHAP background weights at Q16 (sum 65536)\n" +
-       array("int32_t", "kBgWeightsQ16", q.bg_weights_q16);
   s += "\n}  // namespace jezero::generated\n";
   return s;
 }
@@ -434,8 +470,11 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
       "// inside are placed by liveness (offsets in the generated calls).\n"
       "alignas(8) int16_t g_gnc_arena[{}];\n"
       "alignas(8) int16_t g_monitor_arena[{}];\n"
+      "// The head's wide pre-activations (DeepSHAP's rescale) and the SHAP accumulator.\n"
+      "int32_t g_gnc_wide[{}];\n"
+      "int32_t g_monitor_wide[{}];\n"
       "int64_t g_shap_acc[{}];\n\n",
-      e.gnc.words, e.monitor.words, q.actions * q.features);
+      e.gnc.words, e.monitor.words, wide_words(q), wide_words(q), q.actions * q.features);
   std::string floors;
   for (const QAgent& a : q.agents)
     floors += fmt::format(
@@ -465,10 +504,10 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
     s += fmt::format(
         "    case {0}:\n"
         "      agent{0}_extract(frame_t, frame_prev, g_gnc_arena, features_out);\n"
-        "      agent{0}_head(features_out, trace);\n"
+        "      agent{0}_head(features_out, trace, g_gnc_wide);\n"
         "      action_offset = {1};\n"
         "      break;\n",
-        a.index, tl.back().second);
+        a.index, tl.back().post);
   }
   s += "    default:\n      break;\n  }\n"
        "  for (int i = 0; i < kActions; ++i) actions_out[i] = trace[action_offset + i];\n"
@@ -478,7 +517,8 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
        "  switch (agent) {\n";
   for (const QAgent& a : q.agents)
     s += fmt::format(
-        "    case {0}:\n      agent{0}_shap(features, g_monitor_arena, g_shap_acc, shap_out);\n"
+        "    case {0}:\n"
+        "      agent{0}_shap(features, g_monitor_arena, g_monitor_wide, g_shap_acc, shap_out);\n"
         "      return 0;\n",
         a.index);
   s += "    default:\n"
@@ -507,6 +547,7 @@ Emitted emit(const QFlight& q) {
   Emitted e;
   e.gnc = plan(gnc_buffers(q));
   e.monitor = plan(monitor_buffers(q));
+  e.wide_words = wide_words(q);
   for (const QAgent& a : q.agents) {
     std::int64_t rom = 0;
     e.files["jezero_agent" + std::to_string(a.index) + ".cpp"] =

@@ -22,6 +22,7 @@ struct ArenaPlan {
 struct Emitted {
   std::map<std::string, std::string> files;
   ArenaPlan gnc, monitor;
+  int wide_words = 0;                    // int32 words of each task's wide head trace
   std::int64_t rom_bytes_per_agent = 0;  // largest agent (weights, tables of its SHAP)
 };
 

@@ -20,7 +20,9 @@ const char* qact_name(QAct a) {
   return "?";
 }
 
-double TensorInfo::format_max() const { return std::ldexp(32767.0, -frac); }
+double TensorInfo::format_max() const {
+  return std::ldexp(word_bits == 32 ? 2147483647.0 : 32767.0, -frac);
+}
 
 double TensorInfo::headroom_bits() const {
   return calib_max > 0.0 ? std::log2(format_max() / calib_max) : 0.0;

@@ -17,6 +17,7 @@ struct TensorInfo {
   std::string name;
   int size = 0;                  // values
   int frac = 0;                  // Q(frac): real = q * 2^-frac
+  int word_bits = 16;            // int16, or int32 for the wide pre-activations
   double calib_max = 0.0;        // max |float value| over the calibration data
   double interval_max = 0.0;     // max |value| proved by interval arithmetic from the input bounds
   std::int64_t saturated = 0;    // integer values that saturated on the calibration data
@@ -25,10 +26,11 @@ struct TensorInfo {
   double headroom_bits() const;  // log2(format_max / calib_max)
 };
 
-// Conv 3x3 (stride 1, pad 1) or dense, followed by `act`. The stored output
-// is requant(acc, acc_frac - out_frac) then the activation for None /
-// LeakyRelu / Relu; for Tanh / Sigmoid out_frac is 12 (the table input) and
-// a table gives the Q15 post-activation.
+// Conv 3x3 (stride 1, pad 1) or dense, followed by `act`. For None /
+// LeakyRelu / Relu the stored output is the activation of the exact
+// accumulator, rounded by acc_frac - out_frac bits and saturated, so
+// out_frac is chosen from the post-activation range; for Tanh / Sigmoid
+// out_frac is 12 (the table input) and a table gives the Q15 post-activation.
 struct QLayer {
   enum class Kind { Conv, Dense } kind = Kind::Dense;
   std::string name;
@@ -52,7 +54,10 @@ struct QShapLayer {
   int m_frac = 0;          // format of the multipliers M_l w.r.t. this layer's input
   bool acc64 = false;      // accumulator of M_l = G W
   double acc_bound = 0.0;  // LSBs
-  std::vector<std::int16_t> bg_pre, bg_post;  // background [N][out] pre/post activation
+  // The pre-activation kept wide for the rescale rule: int32 at Q(wide_frac).
+  int wide_frac = 0;
+  std::vector<std::int32_t> bg_wide;  // background [N][out] wide pre-activations (activated layers)
+  std::vector<std::int16_t> bg_post;  // background [N][out] tanh outputs, Q15 (tanh layer only)
 };
 
 struct QAgent {
@@ -63,6 +68,11 @@ struct QAgent {
   std::vector<QLayer> extractor;        // dense, over [current maps | previous maps] CHW
   std::vector<QLayer> head;             // features -> actions (the actor head)
   std::vector<QShapLayer> shap;         // one per head layer
+  // This agent's DeepSHAP background: features at its features format and
+  // Q16 weights summing to 65536.
+  int background = 0;                        // N
+  std::vector<std::int16_t> bg_features;     // [N][F]
+  std::vector<std::int32_t> bg_weights_q16;  // N
   std::vector<TensorInfo> tensors;
 };
 
@@ -85,11 +95,6 @@ struct QFlight {
   std::string bundle_sha256;  // of the manifest
   int px = 24, channels = 3, features = 16, actions = 3;
   std::vector<QAgent> agents;
-  // DeepSHAP background (shared by the agents): features at the features
-  // format of each agent and Q16 weights summing to 65536.
-  int background = 0;                                  // N
-  std::vector<std::vector<std::int16_t>> bg_features;  // per agent: [N][F]
-  std::vector<std::int32_t> bg_weights_q16;
   int shap_frac = 0;  // format of the SHAP values (and the detector input)
   TensorInfo shap_info;
   QDetector detector;

@@ -58,6 +58,7 @@ QLayer make_layer(QLayer::Kind kind, const std::string& name, int in, int out, i
 // and picks int32 or int64. Returns the interval bound of the real output.
 double prove(QLayer& l, double xmax_q, double in_max_real, const std::vector<double>& w_real,
              const std::vector<double>& b_real) {
+  if (l.shift() > 38) throw std::runtime_error("range analysis: shift of " + l.name + " above 38");
   const int per_out = static_cast<int>(l.w.size()) / l.out;
   const double half = l.shift() > 0 ? std::ldexp(1.0, l.shift() - 1) : 0.0;
   double bound = 0.0, real = 0.0;
@@ -76,6 +77,10 @@ double prove(QLayer& l, double xmax_q, double in_max_real, const std::vector<dou
     throw std::runtime_error("range analysis: accumulator of " + l.name +
                              " may exceed 2^62 even in int64");
   l.acc64 = bound >= kTwo31;
+  // LeakyReLU multiplies the accumulator by its Q24 slope before rounding.
+  if (l.act == QAct::LeakyRelu && bound * static_cast<double>(target::kLeakySlopeQ24) >= kTwo62)
+    throw std::runtime_error("range analysis: accumulator of " + l.name +
+                             " times the LeakyReLU slope may exceed 2^62");
   return real;
 }
 
@@ -100,6 +105,20 @@ void check_bands(const nn::Bundle& b) {
       throw InputError(b.agents[k].file, "altitude band",
                        "codegen needs agents 1..n with contiguous bands from the top down");
   }
+}
+
+// Q16 weights summing to exactly 65536: the rounding residual goes to the largest.
+std::vector<std::int32_t> weights_q16(const nn::Background& bg) {
+  std::vector<std::int32_t> w(static_cast<std::size_t>(bg.size()));
+  std::int64_t wsum = 0;
+  std::size_t wbig = 0;
+  for (std::size_t j = 0; j < bg.weights.size(); ++j) {
+    w[j] = static_cast<std::int32_t>(std::llround(bg.weights[j] * 65536.0));
+    wsum += w[j];
+    if (bg.weights[j] > bg.weights[wbig]) wbig = j;
+  }
+  w[wbig] += static_cast<std::int32_t>(65536 - wsum);
+  return w;
 }
 
 std::int32_t to_cm(double m) {
@@ -141,19 +160,6 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       b.file_sha256.count(nn::kManifestFile) ? b.file_sha256.at(nn::kManifestFile) : "";
   q.tanh_table = make_table(QAct::Tanh);
   q.sigmoid_table = make_table(QAct::Sigmoid);
-  out.background = b.background;
-  const nn::Background& bg = b.background;
-  q.background = bg.size();
-  // Q16 weights summing to exactly 65536: the residual goes to the largest.
-  q.bg_weights_q16.resize(static_cast<std::size_t>(bg.size()));
-  std::int64_t wsum = 0;
-  std::size_t wbig = 0;
-  for (std::size_t j = 0; j < bg.weights.size(); ++j) {
-    q.bg_weights_q16[j] = static_cast<std::int32_t>(std::llround(bg.weights[j] * 65536.0));
-    wsum += q.bg_weights_q16[j];
-    if (bg.weights[j] > bg.weights[wbig]) wbig = j;
-  }
-  q.bg_weights_q16[wbig] += static_cast<std::int32_t>(65536 - wsum);
 
   const std::size_t frame_bytes = static_cast<std::size_t>(q.px * q.px * 3);
   for (const FramePair& f : calibration)
@@ -166,11 +172,15 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     FAgent fa = float_agent(b, k);
     QAgent a;
     a.index = fa.index;
+    const nn::Background& bg = b.agents[k].background;
+    out.backgrounds.push_back(bg);
+    a.background = bg.size();
+    a.bg_weights_q16 = weights_q16(bg);
     a.alt_min_cm = to_cm(fa.band.min_m);
     a.alt_max_cm = to_cm(fa.band.max_m);
     // Calibration maxima per tensor.
     std::vector<double> conv_max(fa.conv.size(), 0.0), ext_max(fa.extractor.size(), 0.0),
-        head_max(fa.head.size(), 0.0);
+        head_max(fa.head.size(), 0.0), head_pre_max(fa.head.size(), 0.0);
     std::vector<std::vector<double>> feats;
     for (const FramePair& f : calibration) {
       const FAgentTrace t = run_agent(fa, f.t.data(), f.prev.data());
@@ -178,8 +188,12 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
         conv_max[l] = std::max({conv_max[l], max_abs(t.conv_t[l]), max_abs(t.conv_prev[l])});
       for (std::size_t l = 0; l < fa.extractor.size(); ++l)
         ext_max[l] = std::max(ext_max[l], max_abs(t.extractor[l]));
-      for (std::size_t l = 0; l < fa.head.size(); ++l)
-        head_max[l] = std::max(head_max[l], max_abs(t.head_pre[l]));
+      for (std::size_t l = 0; l < fa.head.size(); ++l) {
+        // Tables take Q12 whatever the range; the report shows the pre-activation.
+        const bool table = fa.head[l].act == QAct::Tanh || fa.head[l].act == QAct::Sigmoid;
+        head_max[l] = std::max(head_max[l], max_abs(table ? t.head_pre[l] : t.head_post[l]));
+        head_pre_max[l] = std::max(head_pre_max[l], max_abs(t.head_pre[l]));
+      }
       feats.push_back(t.features());
     }
     // Layers, formats, proofs. Frames are uint8 (0..255 LSBs, real 0..1).
@@ -227,11 +241,33 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
 
     // Background at this agent's features format, its head activations as tables.
     const int ff = a.extractor.back().out_frac;
-    std::vector<std::int16_t> bgq(static_cast<std::size_t>(bg.size() * q.features));
+    a.bg_features.resize(static_cast<std::size_t>(bg.size() * q.features));
     for (int j = 0; j < bg.size(); ++j)
       for (int i = 0; i < q.features; ++i)
-        bgq[static_cast<std::size_t>(j * q.features + i)] = q16(bg.features(i, j), ff);
-    q.bg_features.push_back(bgq);
+        a.bg_features[static_cast<std::size_t>(j * q.features + i)] = q16(bg.features(i, j), ff);
+
+    // The wide pre-activations of DeepSHAP's rescale: int32 with two bits
+    // of headroom over the calibration and background pre-activations.
+    for (int j = 0; j < bg.size(); ++j) {
+      std::vector<double> bf(static_cast<std::size_t>(q.features));
+      for (int i = 0; i < q.features; ++i) bf[static_cast<std::size_t>(i)] = bg.features(i, j);
+      std::vector<std::vector<double>> pre, post;
+      run_head(fa, bf, pre, post);
+      for (std::size_t l = 0; l < fa.head.size(); ++l)
+        head_pre_max[l] = std::max(head_pre_max[l], max_abs(pre[l]));
+    }
+    a.shap.resize(fa.head.size());
+    for (std::size_t l = 0; l < fa.head.size(); ++l) {
+      const double m = std::max(head_pre_max[l], 1e-6) * 4.0;
+      const int wf = static_cast<int>(std::floor(std::log2(2147483647.0 / m)));
+      a.shap[l].wide_frac = std::min({wf, a.head[l].acc_frac(), 46});
+      if (a.head[l].act == QAct::Tanh && a.shap[l].wide_frac < 5)
+        throw std::runtime_error("range analysis: tanh pre-activation of " + a.head[l].name +
+                                 " too large for the wide format (needs Q5 or finer)");
+      a.tensors.push_back(info(a.head[l].name + ".wide", a.head[l].out, a.shap[l].wide_frac,
+                               head_pre_max[l], std::numeric_limits<double>::quiet_NaN()));
+      a.tensors.back().word_bits = 32;
+    }
 
     // DeepSHAP multiplier formats from the calibration features.
     std::vector<double> m_max(fa.head.size(), 0.0), mm;
@@ -244,7 +280,6 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       shap_max = std::max(shap_max, max_abs(phi));
       calib_shap.push_back(std::move(phi));
     }
-    a.shap.resize(fa.head.size());
     int g_frac = target::kRescaleFrac;
     for (std::size_t l = fa.head.size(); l-- > 0;) {
       QShapLayer& s = a.shap[l];
@@ -266,10 +301,13 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       g_frac = s.m_frac;
     }
     for (int j = 0; j < bg.size(); ++j) {
-      const ref::HeadTrace t = ref::head(q, a, &bgq[static_cast<std::size_t>(j * q.features)]);
+      const ref::HeadTrace t =
+          ref::head(q, a, &a.bg_features[static_cast<std::size_t>(j * q.features)]);
       for (std::size_t l = 0; l < a.head.size(); ++l) {
-        a.shap[l].bg_pre.insert(a.shap[l].bg_pre.end(), t.pre[l].begin(), t.pre[l].end());
-        a.shap[l].bg_post.insert(a.shap[l].bg_post.end(), t.post[l].begin(), t.post[l].end());
+        if (a.head[l].act == QAct::None) continue;
+        for (std::int64_t v : t.wide[l]) a.shap[l].bg_wide.push_back(static_cast<std::int32_t>(v));
+        if (a.head[l].act == QAct::Tanh)
+          a.shap[l].bg_post.insert(a.shap[l].bg_post.end(), t.post[l].begin(), t.post[l].end());
       }
     }
     out.agents.push_back(std::move(fa));

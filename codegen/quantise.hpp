@@ -27,7 +27,7 @@ struct Quantised {
   QFlight q;
   std::vector<FAgent> agents;
   FDetector detector;
-  nn::Background background;
+  std::vector<nn::Background> backgrounds;  // per agent (index agent - 1)
 };
 
 // Throws InputError when the bundle is outside what codegen supports and

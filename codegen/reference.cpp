@@ -16,30 +16,45 @@ std::int64_t floor_div(std::int64_t n, std::int64_t d) {
   return q;
 }
 
-std::int16_t post_act(QAct a, std::int16_t x) {
-  if (a == QAct::LeakyRelu) return leaky(x);
-  if (a == QAct::Relu) return x > 0 ? x : std::int16_t{0};
-  return x;
+// The spec's layer output: the activation applied to the exact accumulator,
+// one rounding, then the saturation.
+std::int16_t output(QAct a, std::int64_t acc, int s, SatCount* sat, const std::string& name) {
+  std::int64_t v = round_shift(acc, s);
+  if (acc < 0 && a == QAct::LeakyRelu) v = round_shift(acc * 167772, s + 24);
+  if (acc < 0 && a == QAct::Relu) v = 0;
+  return saturate(v, sat, name);
 }
 
-// act(requant(W x + b)) for one layer; pre (before the activation or the
-// table) and post are both returned. x are int64 copies of the inputs.
-void layer(const QFlight& q, const QLayer& l, const std::vector<std::int64_t>& x, Vec16& pre,
-           Vec16& post, SatCount* sat) {
-  pre.assign(static_cast<std::size_t>(l.out), 0);
-  post.assign(pre.size(), 0);
+// One layer; y is the stored output (the table input for tanh / sigmoid),
+// post the value after the table (= y otherwise), wide the pre-activation
+// at Q(wide_frac) clamped to int32 (when wide_frac is given).
+void layer(const QFlight& q, const QLayer& l, const std::vector<std::int64_t>& x, Vec16& y,
+           Vec16& post, std::vector<std::int64_t>* wide, int wide_frac, SatCount* sat) {
+  y.assign(static_cast<std::size_t>(l.out), 0);
+  post.assign(y.size(), 0);
+  if (wide) wide->assign(y.size(), 0);
   for (int o = 0; o < l.out; ++o) {
     std::int64_t acc = l.b[static_cast<std::size_t>(o)];
     for (int i = 0; i < l.in; ++i)
       acc += l.w[static_cast<std::size_t>(o * l.in + i)] * x[static_cast<std::size_t>(i)];
     const std::size_t oo = static_cast<std::size_t>(o);
-    pre[oo] = saturate(round_shift(acc, l.shift()), sat, l.name);
+    const bool table = l.act == QAct::Tanh || l.act == QAct::Sigmoid;
+    y[oo] = output(table ? QAct::None : l.act, acc, l.shift(), sat, l.name);
     if (l.act == QAct::Tanh)
-      post[oo] = lookup(q.tanh_table, pre[oo]);
+      post[oo] = lookup(q.tanh_table, y[oo]);
     else if (l.act == QAct::Sigmoid)
-      post[oo] = lookup(q.sigmoid_table, pre[oo]);
+      post[oo] = lookup(q.sigmoid_table, y[oo]);
     else
-      post[oo] = post_act(l.act, pre[oo]);
+      post[oo] = y[oo];
+    if (wide) {
+      const std::int64_t v = round_shift(acc, l.acc_frac() - wide_frac);
+      (*wide)[oo] = std::clamp<std::int64_t>(v, INT32_MIN, INT32_MAX);
+      if (sat) {
+        auto& e = sat->by_tensor[l.name + ".wide"];
+        e.first += (*wide)[oo] != v ? 1 : 0;
+        e.second += 1;
+      }
+    }
   }
 }
 
@@ -69,7 +84,7 @@ Vec16 convs(const QAgent& a, const std::uint8_t* frame, SatCount* sat) {
                        x[static_cast<std::size_t>((ci * P + rr) * P + cc)];
               }
           y[static_cast<std::size_t>((co * P + r) * P + col)] =
-              post_act(l.act, saturate(round_shift(acc, l.shift()), sat, l.name));
+              output(l.act, acc, l.shift(), sat, l.name);
         }
     x = widen(y);
   }
@@ -94,11 +109,6 @@ std::int16_t saturate(std::int64_t v, SatCount* sat, const std::string& name) {
   return static_cast<std::int16_t>(c);
 }
 
-std::int16_t leaky(std::int16_t x) {
-  if (x >= 0) return x;
-  return static_cast<std::int16_t>(round_shift(std::int64_t{x} * 328, 15));
-}
-
 std::int16_t lookup(const Vec16& table, std::int16_t x_q12) {
   // Position of x in table segments (of 128 Q12 LSBs) from -8.
   const std::int64_t u = std::int64_t{x_q12} + 32768;
@@ -109,10 +119,22 @@ std::int16_t lookup(const Vec16& table, std::int16_t x_q12) {
       std::clamp<std::int64_t>(lo + round_shift((hi - lo) * f, 7), -32768, 32767));
 }
 
-std::int16_t rescale(std::int64_t dy, std::int64_t dx, int shift, std::int16_t fallback) {
-  if (dx == 0) return fallback;
-  if ((dy < 0) != (dx < 0) && dy != 0) return 0;
-  const std::int64_t qv = (std::llabs(dy) << shift) / std::llabs(dx);
+std::int16_t rescale_leaky(std::int64_t z, std::int64_t z0) {
+  if (z == z0) return z > 0 ? 16384 : 164;
+  const auto L = [](std::int64_t v) { return v > 0 ? v * (std::int64_t{1} << 24) : v * 167772; };
+  const std::int64_t d = std::llabs(z - z0) * 1024;
+  const std::int64_t qv = (std::llabs(L(z) - L(z0)) + d / 2) / d;
+  return static_cast<std::int16_t>(std::min<std::int64_t>(qv, 16384));
+}
+
+std::int16_t rescale_tanh(std::int64_t y, std::int64_t y0, std::int64_t z, std::int64_t z0,
+                          int zf) {
+  const std::int64_t dz = z - z0, dy = y - y0;
+  if (std::llabs(dz) < (std::int64_t{1} << (zf - 4)))
+    return static_cast<std::int16_t>(
+        std::clamp<std::int64_t>(16384 - round_shift(y * y0, 16), 0, 16384));
+  if (dy == 0 || (dy < 0) != (dz < 0)) return 0;
+  const std::int64_t qv = (std::llabs(dy) << (zf - 1)) / std::llabs(dz);
   return static_cast<std::int16_t>(std::min<std::int64_t>(qv, 16384));
 }
 
@@ -123,7 +145,7 @@ void agent(const QFlight& q, const QAgent& a, const std::uint8_t* frame_t,
   const Vec16 prev = convs(a, frame_prev, sat);
   cat.insert(cat.end(), prev.begin(), prev.end());
   Vec16 pre, post = cat;
-  for (const QLayer& l : a.extractor) layer(q, l, widen(post), pre, post, sat);
+  for (const QLayer& l : a.extractor) layer(q, l, widen(post), pre, post, nullptr, 0, sat);
   std::copy(post.begin(), post.end(), features);
   const HeadTrace h = head(q, a, features, sat);
   std::copy(h.post.back().begin(), h.post.back().end(), actions);
@@ -132,12 +154,14 @@ void agent(const QFlight& q, const QAgent& a, const std::uint8_t* frame_t,
 HeadTrace head(const QFlight& q, const QAgent& a, const std::int16_t* features, SatCount* sat) {
   HeadTrace t;
   std::vector<std::int64_t> x(features, features + a.head.front().in);
-  for (const QLayer& l : a.head) {
+  for (std::size_t l = 0; l < a.head.size(); ++l) {
     Vec16 pre, post;
-    layer(q, l, x, pre, post, sat);
+    std::vector<std::int64_t> wide;
+    layer(q, a.head[l], x, pre, post, &wide, a.shap.size() > l ? a.shap[l].wide_frac : 0, sat);
     x = widen(post);
     t.pre.push_back(pre);
     t.post.push_back(post);
+    t.wide.push_back(wide);
   }
   return t;
 }
@@ -146,11 +170,10 @@ void shap(const QFlight& q, const QAgent& a, const std::int16_t* features, std::
           SatCount* sat) {
   const std::size_t L = a.head.size();
   const int A = a.head.back().out, F = a.head.front().in;
-  const std::size_t ai = static_cast<std::size_t>(a.index - 1);
   const HeadTrace x = head(q, a, features);
   std::vector<std::int64_t> acc(static_cast<std::size_t>(A * F), 0);
-  for (int j = 0; j < q.background; ++j) {
-    const std::int16_t* b = &q.bg_features[ai][static_cast<std::size_t>(j * F)];
+  for (int j = 0; j < a.background; ++j) {
+    const std::int16_t* b = &a.bg_features[static_cast<std::size_t>(j * F)];
     const HeadTrace bt = head(q, a, b);
     int n = A;
     std::vector<std::int64_t> g(static_cast<std::size_t>(A * A), 0);
@@ -159,19 +182,12 @@ void shap(const QFlight& q, const QAgent& a, const std::int16_t* features, std::
     for (std::size_t l = L; l-- > 0;) {
       const QLayer& d = a.head[l];
       if (d.act != QAct::None) {
-        const int sh = 14 + d.out_frac - d.post_frac();
         for (int k = 0; k < n; ++k) {
           const std::size_t kk = static_cast<std::size_t>(k);
-          std::int16_t fb = 0;
-          if (d.act == QAct::LeakyRelu) {
-            fb = x.pre[l][kk] > 0 ? 16384 : 164;
-          } else {  // tanh: 1 - y^2
-            const std::int64_t y = x.post[l][kk];
-            fb = static_cast<std::int16_t>(
-                std::clamp<std::int64_t>(16384 - round_shift(y * y, 16), -32768, 32767));
-          }
-          const std::int16_t r = rescale(std::int64_t{x.post[l][kk]} - bt.post[l][kk],
-                                         std::int64_t{x.pre[l][kk]} - bt.pre[l][kk], sh, fb);
+          const std::int16_t r = d.act == QAct::LeakyRelu
+                                     ? rescale_leaky(x.wide[l][kk], bt.wide[l][kk])
+                                     : rescale_tanh(x.post[l][kk], bt.post[l][kk], x.wide[l][kk],
+                                                    bt.wide[l][kk], a.shap[l].wide_frac);
           for (int p = 0; p < A; ++p) {
             auto& v = g[static_cast<std::size_t>(p * n + k)];
             v = saturate(round_shift(v * r, 14));
@@ -193,7 +209,7 @@ void shap(const QFlight& q, const QAgent& a, const std::int16_t* features, std::
       g_frac = m_frac;
       n = d.in;
     }
-    const std::int64_t w = q.bg_weights_q16[static_cast<std::size_t>(j)];
+    const std::int64_t w = a.bg_weights_q16[static_cast<std::size_t>(j)];
     for (int p = 0; p < A; ++p)
       for (int i = 0; i < F; ++i)
         acc[static_cast<std::size_t>(p * F + i)] +=
@@ -235,7 +251,7 @@ std::int16_t detector(const QFlight& q, const std::int16_t* shap_values, bool* a
   Vec16 pre, post;
   std::vector<std::int64_t> x = h;
   for (const QLayer& l : d.head) {
-    layer(q, l, x, pre, post, sat);
+    layer(q, l, x, pre, post, nullptr, 0, sat);
     x = widen(post);
   }
   *attack = post[0] > d.threshold_q15;

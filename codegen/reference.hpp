@@ -21,13 +21,17 @@ struct SatCount {
 // The spec's operations, exposed for tests with hand-computed values.
 std::int64_t round_shift(std::int64_t v, int s);  // round half up of v / 2^s
 std::int16_t saturate(std::int64_t v, SatCount* sat = nullptr, const std::string& name = "");
-std::int16_t leaky(std::int16_t x);
 std::int16_t lookup(const std::vector<std::int16_t>& table, std::int16_t x_q12);
-std::int16_t rescale(std::int64_t dy, std::int64_t dx, int shift, std::int16_t fallback);
+// DeepLIFT rescale multipliers (Q14) from the wide pre-activations.
+std::int16_t rescale_leaky(std::int64_t z, std::int64_t z0);
+std::int16_t rescale_tanh(std::int64_t y, std::int64_t y0, std::int64_t z, std::int64_t z0, int zf);
 
-// Head pre- and post-activations of one agent, per layer.
+// The head of one agent, per layer: pre = the stored output (the table input
+// for tanh), post = after the table (= pre otherwise), wide = the
+// pre-activation at Q(shap[l].wide_frac), int32 range.
 struct HeadTrace {
   std::vector<std::vector<std::int16_t>> pre, post;
+  std::vector<std::vector<std::int64_t>> wide;
 };
 
 // frames: HWC RGB uint8. features: F, actions: A (Q15).

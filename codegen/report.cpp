@@ -43,7 +43,7 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
       ++ae.frames;
       if (i % every != 0) continue;
       // SHAP and detector: fixed on the fixed features, float on the float ones.
-      const std::vector<double> phi = run_shap(fa, t.features(), qz.background, nullptr);
+      const std::vector<double> phi = run_shap(fa, t.features(), qz.backgrounds[k], nullptr);
       ref::shap(q, a, f.data(), s.data());
       const double sf = std::ldexp(1.0, -q.shap_frac);
       for (std::size_t j = 0; j < phi.size(); ++j) {
@@ -60,6 +60,8 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
     }
     ae.thrust_mean_n = sum / (static_cast<double>(ae.frames) * q.actions);
     ae.shap_mean = shap_sum / (std::max(1, ae.shap_frames) * static_cast<double>(s.size()));
+    ae.shap_bound =
+        std::max(kMaxShapErrorRel * ae.shap_scale, kShapErrorLsb * std::ldexp(1.0, -q.shap_frac));
     e.agents.push_back(ae);
   }
   return e;
@@ -78,7 +80,7 @@ void tensor_table(std::string& s, const std::vector<TensorInfo>& ts) {
        "saturated / seen |\n|---|---|---|---|---|---|---|---|\n";
   for (const TensorInfo& t : ts)
     s += fmt::format("| {} | {} | Q{}.{} | {} | {} | {} | {} | {} / {} |\n", t.name, t.size,
-                     15 - t.frac, t.frac, num(t.format_max()), num(t.calib_max),
+                     t.word_bits - 1 - t.frac, t.frac, num(t.format_max()), num(t.calib_max),
                      t.calib_max > 0 ? num(t.headroom_bits()) : "-", num(t.interval_max),
                      t.saturated, t.samples);
 }
@@ -112,13 +114,15 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
         rom += static_cast<std::int64_t>(l.w.size() * 2 + l.b.size() * (l.acc64 ? 8 : 4));
       }
     s += fmt::format("| agent {} (extractor + head) | {} | {} | {} |\n", a.index, p, m, rom);
-    std::int64_t sm = 0, srom = static_cast<std::int64_t>(q.bg_features[0].size() * 2);
+    std::int64_t sm = 0, srom = static_cast<std::int64_t>(a.bg_features.size() * 2 +
+                                                          a.bg_weights_q16.size() * 4);
     for (std::size_t l = 0; l < a.head.size(); ++l) {
-      sm += static_cast<std::int64_t>(q.actions) * a.head[l].in * a.head[l].out * q.background;
-      srom += static_cast<std::int64_t>(a.shap[l].bg_pre.size() * 4);
+      sm += static_cast<std::int64_t>(q.actions) * a.head[l].in * a.head[l].out * a.background;
+      srom +=
+          static_cast<std::int64_t>(a.shap[l].bg_wide.size() * 4 + a.shap[l].bg_post.size() * 2);
     }
     s += fmt::format("| agent {} DeepSHAP ({} background samples) | - | {} | {} |\n", a.index,
-                     q.background, sm, srom);
+                     a.background, sm, srom);
   }
   const QDetector& d = q.detector;
   std::int64_t dp = static_cast<std::int64_t>(d.w.size() + d.r.size() + d.b.size());
@@ -130,23 +134,25 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
   s += fmt::format("| detector | {} | {} | - |\n", dp, dm);
   s += fmt::format("| tables (tanh, sigmoid) | - | - | {} |\n\n", 4 * q.tanh_table.size());
   s += fmt::format(
-      "RAM: GNC arena {} bytes (without liveness reuse {}), monitor arena {} bytes + SHAP "
-      "accumulator {} bytes.\n\n",
-      2 * e.gnc.words, 2 * e.gnc.naive_words, 2 * e.monitor.words, 8 * q.actions * q.features);
+      "RAM: GNC arena {} bytes (without liveness reuse {}) + wide head trace {} bytes; monitor "
+      "arena {} bytes + wide head trace {} bytes + SHAP accumulator {} bytes.\n\n",
+      2 * e.gnc.words, 2 * e.gnc.naive_words, 4 * e.wide_words, 2 * e.monitor.words,
+      4 * e.wide_words, 8 * q.actions * q.features);
 
   s += "## Float against fixed point (calibration frames)\n\n";
   s += fmt::format(
-      "Bounds: max thrust error {} N, mean {} N; max SHAP error {} of the largest |SHAP|; "
-      "P(attack) {}.\n\n",
-      kMaxThrustErrorN, kMeanThrustErrorN, kMaxShapErrorRel, kMaxAttackProbError);
+      "Bounds: max thrust error {} N, mean {} N; max SHAP error {} of the agent's largest |SHAP| "
+      "or {} LSB of Q{} when larger; P(attack) {}.\n\n",
+      kMaxThrustErrorN, kMeanThrustErrorN, kMaxShapErrorRel, kShapErrorLsb, q.shap_frac,
+      kMaxAttackProbError);
   s += "| agent | frames | max thrust err (N) | mean thrust err (N) | max feature err | SHAP "
-       "frames | "
-       "max SHAP err | mean SHAP err | max abs SHAP | max P(attack) err "
-       "|\n|---|---|---|---|---|---|---|---|---|---|\n";
+       "frames | max SHAP err | relative | SHAP bound | mean SHAP err | max abs SHAP | max "
+       "P(attack) err |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const AgentErrors& a : err.agents)
-    s += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", a.index, a.frames,
-                     num(a.thrust_max_n), num(a.thrust_mean_n), num(a.features_max), a.shap_frames,
-                     num(a.shap_max), num(a.shap_mean), num(a.shap_scale), num(a.p_attack_max));
+    s += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", a.index,
+                     a.frames, num(a.thrust_max_n), num(a.thrust_mean_n), num(a.features_max),
+                     a.shap_frames, num(a.shap_max), num(a.shap_rel()), num(a.shap_bound),
+                     num(a.shap_mean), num(a.shap_scale), num(a.p_attack_max));
   s += "\n## Formats\n\nInterval max: proved by interval arithmetic from the input bounds "
        "(frames in [0, 1]), clipped at each tensor's format. Saturated: integer results clamped on "
        "the calibration data (integer reference).\n\n";

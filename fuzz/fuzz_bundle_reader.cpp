@@ -2,7 +2,7 @@
 // what the rest of the input becomes:
 //   0      ONNX bytes given straight to nn::from_onnx_bytes (+ a dry run)
 //   1..4   the content of manifest.json / agent1.onnx / detector.onnx /
-//          background.json inside an otherwise valid tiny bundle; for the
+//          background1.json inside an otherwise valid tiny bundle; for the
 //          last three the manifest's hash is updated so the parsers are reached
 // Any InputError is the reader doing its job; anything else (another
 // exception, a crash, a sanitizer report) is a bug.
@@ -26,7 +26,7 @@ using namespace jezero;
 
 namespace {
 
-const char* const kFiles[] = {"manifest.json", "agent1.onnx", "detector.onnx", "background.json"};
+const char* const kFiles[] = {"manifest.json", "agent1.onnx", "detector.onnx", "background1.json"};
 
 nn::ArchSpec tiny() {
   nn::ArchSpec a;

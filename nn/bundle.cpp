@@ -1,5 +1,6 @@
 #include "nn/bundle.hpp"
 
+#include <spdlog/spdlog.h>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -142,6 +143,10 @@ json background_json(const Background& bg) {
           {"weights", bg.weights}};
 }
 
+std::string background_file_name(int agent) {
+  return "background" + std::to_string(agent) + ".json";
+}
+
 Background background_from(const std::string& file, std::string_view bytes, int features) {
   json j;
   try {
@@ -194,20 +199,30 @@ void write_bundle(const fs::path& dir, Bundle& b) {
     b.file_sha256[name] = sha256_hex(bytes);
   };
   json agents = json::array();
-  for (const auto& a : b.agents) {
+  std::set<std::string> names{kManifestFile, b.detector_file};
+  for (auto& a : b.agents) {
+    if (a.background_file.empty()) a.background_file = background_file_name(a.index);
+    for (const std::string* n : {&a.file, &a.background_file})
+      if (!names.insert(*n).second)
+        throw std::invalid_argument("write_bundle: file name " + *n + " used twice");
     put(a.file, to_onnx_bytes(a.graph));
+    put(a.background_file, background_json(a.background).dump());
     agents.push_back({{"index", a.index},
                       {"file", a.file},
                       {"altitude_min_m", band_json(a.band.min_m)},
                       {"altitude_max_m", band_json(a.band.max_m)},
                       {"inputs", {kFrameT, kFramePrev}},
-                      {"outputs", {kFeatures, kActions}}});
+                      {"outputs", {kFeatures, kActions}},
+                      {"shap_background",
+                       {{"file", a.background_file},
+                        {"samples", a.background.size()},
+                        {"summary", a.background.summary}}}});
   }
   put(b.detector_file, to_onnx_bytes(b.detector));
-  put(b.background_file, background_json(b.background).dump());
+  b.format_version = kBundleFormatVersion;
   json m = {
       {"format", kBundleFormat},
-      {"format_version", b.format_version},
+      {"format_version", kBundleFormatVersion},
       {"arch", arch_json(b.arch)},
       {"input",
        {{"layout", "NCHW"},
@@ -228,10 +243,6 @@ void write_bundle(const fs::path& dir, Bundle& b) {
         {"input", kShapInput},
         {"output", kAttackProb},
         {"threshold", b.detector_threshold}}},
-      {"shap_background",
-       {{"file", b.background_file},
-        {"samples", b.background.size()},
-        {"summary", b.background.summary}}},
       {"training",
        {{"command", b.training.command},
         {"seed", b.training.seed},
@@ -260,9 +271,11 @@ Bundle read_bundle(const fs::path& dir) {
     r.fail("format", std::string("expected \"") + kBundleFormat + "\"");
   Bundle b;
   b.format_version = r.get<int>(m, "format_version", "", "an integer");
-  if (b.format_version != kBundleFormatVersion)
+  if (b.format_version < kBundleOldestFormatVersion || b.format_version > kBundleFormatVersion)
     r.fail("format_version", "version " + std::to_string(b.format_version) +
-                                 ", this reader knows " + std::to_string(kBundleFormatVersion));
+                                 ", this reader knows " +
+                                 std::to_string(kBundleOldestFormatVersion) + " to " +
+                                 std::to_string(kBundleFormatVersion));
   b.arch = arch_from(r, r.at(m, "arch", ""));
   const json& in = r.at(m, "input", "");
   if (r.get<std::string>(in, "layout", "input.", "a string") != "NCHW")
@@ -341,6 +354,13 @@ Bundle read_bundle(const fs::path& dir) {
     const Mlp<double> head = actor_head_from_graph(a.graph, f);
     if (head.in() != F || head.out() != A)
       throw InputError(f, kActions, "actor head does not map F features to A actions");
+    if (b.format_version >= 2) {
+      const json& bg = r.at(agents[i], "shap_background", p);
+      a.background_file = r.get<std::string>(bg, "file", p + "shap_background.", "a file name");
+      a.background =
+          background_from((dir / a.background_file).string(),
+                          load(a.background_file, p + "shap_background.file"), static_cast<int>(F));
+    }
     b.agents.push_back(std::move(a));
   }
   const json& det = r.at(m, "detector", "");
@@ -356,11 +376,23 @@ Bundle read_bundle(const fs::path& dir) {
     Value<float> s{{3, 2, F}, std::vector<float>(static_cast<std::size_t>(6 * F), 0.1f)};
     dry_run(b.detector, f, {{kShapInput, s}}, {{kAttackProb, {2, 1}}});
   }
-  const json& bg = r.at(m, "shap_background", "");
-  b.background_file = r.get<std::string>(bg, "file", "shap_background.", "a file name");
-  b.background =
-      background_from((dir / b.background_file).string(),
-                      load(b.background_file, "shap_background.file"), static_cast<int>(F));
+  if (b.format_version == 1) {
+    // Format 1 held one background (agent 1's features) for every agent:
+    // read it as each agent's, so older bundles still load, and say so.
+    const json& bg = r.at(m, "shap_background", "");
+    const std::string name = r.get<std::string>(bg, "file", "shap_background.", "a file name");
+    const Background shared = background_from(
+        (dir / name).string(), load(name, "shap_background.file"), static_cast<int>(F));
+    for (AgentModel& a : b.agents) {
+      a.background_file = background_file_name(a.index);  // the name write_bundle gives it
+      a.background = shared;
+    }
+    spdlog::warn(
+        "{}: bundle format 1 has one DeepSHAP background (agent 1's features) for all agents; "
+        "agents 2.. are explained against it too. Rewrite the bundle as format 2 with a "
+        "background per agent.",
+        mfile);
+  }
   for (const auto& [name, hash] : b.file_sha256)
     if (!bytes.count(name)) r.fail("files", name + " is hashed but not used by any network");
   return b;
@@ -373,11 +405,11 @@ Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
   Bundle b;
   b.arch = arch;
   const auto bands = default_bands(400.0, 30.0, agents);
-  Actor<float> first(arch);
+  std::vector<Actor<float>> actors;
   for (int k = 1; k <= agents; ++k) {
     Actor<float> actor(arch);
     actor.init(rng);
-    if (k == 1) first = actor;
+    actors.push_back(actor);
     AgentModel a;
     a.index = k;
     a.band = bands[static_cast<std::size_t>(k - 1)];
@@ -393,9 +425,12 @@ Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
     ft.data()[i] = static_cast<float>(rng.uniform());
     fp.data()[i] = static_cast<float>(rng.uniform());
   }
-  typename Actor<float>::Pass p;
-  first.forward(ft, fp, p);
-  b.background = uniform_background(p.features.cast<double>());
+  for (std::size_t k = 0; k < actors.size(); ++k) {
+    typename Actor<float>::Pass p;
+    actors[k].forward(ft, fp, p);
+    b.agents[k].background_file = background_file_name(b.agents[k].index);
+    b.agents[k].background = uniform_background(p.features.cast<double>());
+  }
   b.action_scaling = {4000.0, 13258.0};
   b.training.command = "random initialisation (make_random_bundle), seed " + std::to_string(seed);
   b.training.seed = seed;

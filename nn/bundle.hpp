@@ -1,9 +1,10 @@
 #pragma once
 // The model bundle: the contract between the trainer and the code generator
 // (docs/model-bundle.md). A folder with manifest.json, one ONNX file per
-// flight network, the detector's ONNX file and the DeepSHAP background.
-// read_bundle refuses anything corrupt, truncated, with a wrong hash, a wrong
-// shape or an unsupported operator, with an InputError naming the file.
+// flight network, the detector's ONNX file and one DeepSHAP background per
+// agent (format 2; a format-1 bundle's single background is read as every
+// agent's, with a warning: docs/model-bundle.md). read_bundle refuses anything corrupt, truncated,
+// with a wrong hash, a wrong shape or an unsupported operator, with an InputError naming the file.
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -17,7 +18,9 @@
 
 namespace jezero::nn {
 
-inline constexpr int kBundleFormatVersion = 1;
+inline constexpr int kBundleFormatVersion = 2;
+// Oldest format read_bundle accepts (1: one background for all agents).
+inline constexpr int kBundleOldestFormatVersion = 1;
 inline constexpr const char* kBundleFormat = "jezero-model-bundle";
 inline constexpr const char* kManifestFile = "manifest.json";
 
@@ -31,6 +34,10 @@ struct AgentModel {
   AltitudeBand band;
   std::string file;  // relative to the bundle folder
   Graph graph;
+  // DeepSHAP background of this agent: its own features on states of its
+  // band (each agent's features mean different things).
+  std::string background_file;  // relative to the bundle folder; "backgroundK.json"
+  Background background;
 };
 
 // a in [-1, 1]^3 -> Fx = a0 * thrust_xy_max_n, Fy = a1 * thrust_xy_max_n,
@@ -48,14 +55,12 @@ struct TrainingRecord {
 };
 
 struct Bundle {
-  int format_version = kBundleFormatVersion;
+  int format_version = kBundleFormatVersion;  // as read; write_bundle always writes the current
   ArchSpec arch;
   std::vector<AgentModel> agents;
   std::string detector_file = "detector.onnx";
   Graph detector;
   double detector_threshold = 0.5;  // P(attack) above which an attack is declared
-  std::string background_file = "background.json";
-  Background background;
   ActionScaling action_scaling;
   TrainingRecord training;
   std::string scenario_sha256;                     // of the scenario file used for training
@@ -69,7 +74,7 @@ Bundle read_bundle(const std::filesystem::path& dir);
 
 // A bundle with randomly initialised networks (deterministic in seed): the
 // code generator can start before training exists and tests use tiny ones.
-// The background is the features of agent 1 on random frames.
+// Agent k's background is the features of agent k on random frames.
 Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents = 3,
                           int background_samples = 64);
 

@@ -23,10 +23,10 @@ EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
                                  const std::filesystem::path& out_dir) {
   EvaluationResult res;
   VisionPolicy vision(actors, sc.camera.image_px);
-  std::vector<std::vector<float>> band1_features;
+  std::vector<std::vector<std::vector<float>>> band_features(actors.size());  // per agent
   const sim::Policy agents = [&](const sim::LandingEnv& e) {
     const Eigen::Vector3d a = vision.act(e);
-    if (e.agent() == 1) band1_features.push_back(vision.last_features());
+    band_features.at(static_cast<std::size_t>(e.agent() - 1)).push_back(vision.last_features());
     return a;
   };
   const sim::BaselineController baseline(sc, env.dynamics());
@@ -100,17 +100,20 @@ EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
       {"optimum_fuel_kg_mean", summarize(optimum).mean},
       {"fuel_minus_optimum_kg_mean", summarize(gap_optimum).mean}};
 
-  // DeepSHAP background: up to background_samples agent-1 feature vectors,
-  // evenly spread over what was flown.
+  // DeepSHAP backgrounds: per agent up to background_samples of its feature
+  // vectors, evenly spread over what it flew.
   const int want = sc.detector.background_samples;
-  const int have = static_cast<int>(band1_features.size());
-  const int n = std::max(1, std::min(want, have));
   const int F = actors.front().trunk.in();
-  res.background_features.setZero(F, n);
-  for (int j = 0; j < n && have > 0; ++j) {
-    const auto& f =
-        band1_features[static_cast<std::size_t>(static_cast<std::int64_t>(j) * have / n)];
-    for (int r = 0; r < F; ++r) res.background_features(r, j) = f[static_cast<std::size_t>(r)];
+  for (const auto& flown_features : band_features) {
+    const int have = static_cast<int>(flown_features.size());
+    const int n = std::max(1, std::min(want, have));
+    nn::Mat<double> bg = nn::Mat<double>::Zero(F, n);
+    for (int j = 0; j < n && have > 0; ++j) {
+      const auto& f =
+          flown_features[static_cast<std::size_t>(static_cast<std::int64_t>(j) * have / n)];
+      for (int r = 0; r < F; ++r) bg(r, j) = f[static_cast<std::size_t>(r)];
+    }
+    res.background_features.push_back(std::move(bg));
   }
 
   std::filesystem::create_directories(out_dir);

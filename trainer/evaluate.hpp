@@ -18,7 +18,8 @@ namespace jezero::trainer {
 struct EvaluationResult {
   nlohmann::json summary;                 // agents and baseline, as summarize_flights
   std::map<std::string, double> figures;  // the headline numbers for the manifest
-  nn::Mat<double> background_features;    // F x N: agent 1 features seen in flight (DeepSHAP)
+  // Per agent (index agent - 1), F x N: that agent's features seen in flight (DeepSHAP).
+  std::vector<nn::Mat<double>> background_features;
 };
 
 // Flies episodes first_seed .. first_seed + episodes - 1; writes summary.json,

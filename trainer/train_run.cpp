@@ -160,13 +160,14 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
     a.file = "agent" + std::to_string(k) + ".onnx";
     a.graph =
         nn::agent_graph(actors[static_cast<std::size_t>(k - 1)], arch, "agent" + std::to_string(k));
+    a.background =
+        nn::uniform_background(ev.background_features.at(static_cast<std::size_t>(k - 1)));
     b.agents.push_back(std::move(a));
   }
   nn::Rng drng(sc.train.seed ^ 0xD37EC7ULL);
   nn::Detector<float> detector(arch);  // trained by the attack-detection stage (docs/training.md)
   detector.init(drng);
   b.detector = nn::detector_graph(detector, "detector");
-  b.background = nn::uniform_background(ev.background_features);
   b.action_scaling = {sc.lander.thrust_xy_max_n, sc.lander.thrust_z_max_n};
   b.training.command = opt.command_line;
   b.training.seed = sc.train.seed;

@@ -6,9 +6,12 @@ set(JEZERO_GENERATED_SOURCES jezero_agent1.cpp jezero_agent2.cpp jezero_agent3.c
     jezero_detector.cpp jezero_flight.cpp jezero_tables.cpp)
 list(TRANSFORM JEZERO_GENERATED_SOURCES PREPEND ${JEZERO_GOLDEN_TINY}/ OUTPUT_VARIABLE golden_tiny_sources)
 
-# Flight flags (generated/ and target/ rules): no exceptions, no RTTI, all warnings fatal.
+# Flight flags (generated/ and target/ rules): no exceptions, no RTTI, all
+# warnings fatal, and loops stay loops (gcc and clang otherwise call memset /
+# memcpy for zeroing and copy loops at -O2 / -Os; docs/codegen.md).
 set(JEZERO_FLIGHT_FLAGS -fno-exceptions -fno-rtti -Wall -Wextra -Werror -pedantic -Wconversion
-    -Wsign-conversion -Wshadow)
+    -Wsign-conversion -Wshadow $<$<CXX_COMPILER_ID:GNU>:-fno-tree-loop-distribute-patterns>
+    $<$<CXX_COMPILER_ID:Clang>:-fno-builtin>)
 add_library(jezero_generated_tiny STATIC ${golden_tiny_sources})
 target_include_directories(jezero_generated_tiny PUBLIC ${JEZERO_GOLDEN_TINY})
 target_link_libraries(jezero_generated_tiny PUBLIC jezero_target)
@@ -34,3 +37,16 @@ add_test(NAME codegen_golden_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden_cli.sh $<TARGET_FILE:jezero>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/golden_cli)
 set_tests_properties(codegen_golden_cli PROPERTIES LABELS "unit;cli")
+
+# generated/ is the shipped bundle's flight code: CI regenerates it and fails
+# on any byte difference (skipped until models/jezero-v1 is committed).
+add_test(NAME codegen_generated_current
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_check.sh $<TARGET_FILE:jezero>
+                 ${PROJECT_SOURCE_DIR} models/jezero-v1 generated)
+set_tests_properties(codegen_generated_current PROPERTIES LABELS "unit;cli" SKIP_RETURN_CODE 77)
+# The same check on a copy of the tiny fixture: passes, and fails on a
+# changed byte, an extra or missing file, a changed bundle.
+add_test(NAME codegen_generated_check_selftest
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generated_check_selftest.sh $<TARGET_FILE:jezero>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated_check_selftest)
+set_tests_properties(codegen_generated_check_selftest PROPERTIES LABELS "unit;cli")

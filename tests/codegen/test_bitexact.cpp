@@ -99,11 +99,12 @@ TEST(BitExact, ShapPerAgent) {
   std::int16_t x[gen::kFeatures], s_gen[gen::kActions * gen::kFeatures],
       s_ref[gen::kActions * gen::kFeatures];
   for (std::size_t k = 0; k < q.agents.size(); ++k) {
-    const auto& bg = q.bg_features[k];
+    const auto& bg = q.agents[k].bg_features;
     for (int n = 0; n < kInputs; ++n) {
       const int kind = n % 5;
       for (int i = 0; i < gen::kFeatures; ++i) {
-        const std::int16_t b = bg[static_cast<std::size_t>((n % q.background) * q.features + i)];
+        const std::int16_t b =
+            bg[static_cast<std::size_t>((n % q.agents[k].background) * q.features + i)];
         x[i] = kind == 0   ? r.i16()
                : kind == 1 ? static_cast<std::int16_t>(i % 2 ? 32767 : -32768)
                : kind == 2 ? b  // x == a background sample: every dx == 0 for it

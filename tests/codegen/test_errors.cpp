@@ -4,20 +4,22 @@
 // analysis holds (every accumulator proved, nothing saturated in the convs).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "codegen/reference.hpp"
 #include "tests/codegen/fixture.hpp"
 
 namespace jezero::codegen {
 namespace {
 
-void expect_within_bounds(const ErrorFigures& e, double shap_rel = kMaxShapErrorRel) {
-  double shap_scale = 0.0;
-  for (const AgentErrors& a : e.agents) shap_scale = std::max(shap_scale, a.shap_scale);
+void expect_within_bounds(const ErrorFigures& e) {
   for (const AgentErrors& a : e.agents) {
     EXPECT_GT(a.frames, 0);
+    EXPECT_GT(a.shap_frames, 0);
     EXPECT_LE(a.thrust_max_n, kMaxThrustErrorN) << "agent " << a.index;
     EXPECT_LE(a.thrust_mean_n, kMeanThrustErrorN) << "agent " << a.index;
-    EXPECT_LE(a.shap_max, shap_rel * shap_scale) << "agent " << a.index;
+    EXPECT_LE(a.shap_max, a.shap_bound)
+        << "agent " << a.index << " (relative " << a.shap_rel() << ")";
     EXPECT_LE(a.p_attack_max, kMaxAttackProbError) << "agent " << a.index;
   }
 }
@@ -35,10 +37,16 @@ TEST(Errors, DefaultSizeRandomBundleWithinStatedBounds) {
   QuantiseOptions opt;
   opt.shap_frames = 4;
   const Generated g = generate(b, cal.frames, cal.note, opt);
-  // Known gap (docs/codegen.md): on this untrained bundle the SHAP values are
-  // tiny (max ~3e-3) and the Q14 rescale multipliers of small differences
-  // dominate; the bound met today is 35 %, not the 5 % of the fixture.
-  expect_within_bounds(g.errors, 0.35);
+  expect_within_bounds(g.errors);
+  // The rescale from the wide pre-activations: SHAP within 3 % of each agent's
+  // largest |SHAP| (it was 35 % from the int16 activations).
+  for (const AgentErrors& a : g.errors.agents)
+    EXPECT_LE(a.shap_rel(), kMaxShapErrorRel) << "agent " << a.index;
+  for (const AgentErrors& a : g.errors.agents)
+    std::printf(
+        "default-size random bundle, agent %d: max thrust error %.3g N (mean %.3g), SHAP %.3g of "
+        "%.3g (%.2f %%)\n",
+        a.index, a.thrust_max_n, a.thrust_mean_n, a.shap_max, a.shap_scale, 100 * a.shap_rel());
   // The emitter sizes the arena below the naive sum of the buffers.
   EXPECT_LT(g.emitted.gnc.words, g.emitted.gnc.naive_words);
 }

@@ -49,8 +49,8 @@ TEST(FloatModel, ShapMatchesNnDeepShapAndDetectorMatchesRunner) {
     nn::Vec<double> xv(16);
     for (int i = 0; i < 16; ++i)
       xv(i) = x[static_cast<std::size_t>(i)] = 0.3 * std::sin(i + 3.0 * j);
-    const auto phi = run_shap(fa, x, b.background, nullptr);
-    const nn::Mat<double> expect = nn::deep_shap(head, xv, b.background);
+    const auto phi = run_shap(fa, x, b.agents[1].background, nullptr);
+    const nn::Mat<double> expect = nn::deep_shap(head, xv, b.agents[1].background);
     for (int a = 0; a < 3; ++a)
       for (int i = 0; i < 16; ++i)
         EXPECT_NEAR(phi[static_cast<std::size_t>(a * 16 + i)], expect(a, i), 1e-12);

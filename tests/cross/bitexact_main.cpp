@@ -291,34 +291,35 @@ bool agent_switch(Fnv& out) {
 // The primitives by digest: whole int16 domains, the tie cases of
 // inputs.hpp. A mismatch names the primitive; the host build shows values.
 bool primitives() {
-  Fnv leaky, leaky_deriv, tanh, sigmoid, tanh_deriv, requant, rescale;
+  Fnv act, leaky, tanh, sigmoid, tanh_rescale, requant, div;
   for (std::int32_t i = -32768; i <= 32767; ++i) {
     const auto v = static_cast<std::int16_t>(i);
-    leaky.i16(tgt::leaky_relu(v));
-    leaky_deriv.i16(tgt::leaky_derivative(v));
     tanh.i16(tgt::table_lookup(gen::kTanhTable, v));
     sigmoid.i16(tgt::table_lookup(gen::kSigmoidTable, v));
-    tanh_deriv.i16(tgt::tanh_derivative(v));
   }
   for (int i = 0; i < kRequantCases; ++i) {
     const RequantCase c = requant_case(i);
     requant.i16(tgt::requant(c.acc, c.shift));
+    act.i16(tgt::requant_act(tgt::Act::LeakyRelu, c.acc, act_shift(c)));
+    act.i16(tgt::requant_act(tgt::Act::Relu, c.acc, act_shift(c)));
   }
   for (int i = 0; i < kRescaleCases; ++i) {
     const RescaleCase c = rescale_case(i);
-    rescale.i16(tgt::rescale(c.dy, c.dx, c.shift, c.fallback));
+    leaky.i16(tgt::rescale_leaky(c.z, c.z0));
+    tanh_rescale.i16(tgt::rescale_tanh(c.y, c.y0, c.z, c.z0, c.zf));
+    div.i16(tgt::div_q14(div_num(c), div_den(c)));
   }
   struct Row {
     const char* name;
     std::uint64_t got, want;
   };
-  const Row rows[] = {{"leaky_relu (all int16)", leaky.h, vec::kLeakyDigest},
-                      {"leaky_derivative (all int16)", leaky_deriv.h, vec::kLeakyDerivDigest},
+  const Row rows[] = {{"requant_act ties, shifts 0..38", act.h, vec::kRequantActDigest},
+                      {"rescale_leaky grid", leaky.h, vec::kRescaleLeakyDigest},
                       {"tanh table (all int16)", tanh.h, vec::kTanhDigest},
                       {"sigmoid table (all int16)", sigmoid.h, vec::kSigmoidDigest},
-                      {"tanh_derivative (all int16)", tanh_deriv.h, vec::kTanhDerivDigest},
+                      {"rescale_tanh grid", tanh_rescale.h, vec::kRescaleTanhDigest},
                       {"requant ties, shifts 0..40", requant.h, vec::kRequantDigest},
-                      {"rescale grid, shifts 0..30", rescale.h, vec::kRescaleDigest}};
+                      {"div_q14 grid", div.h, vec::kDivDigest}};
   bool ok = true;
   for (const Row& r : rows) {
     const bool match = r.got == r.want;

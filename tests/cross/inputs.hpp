@@ -93,27 +93,39 @@ inline RequantCase requant_case(int index) {
   return {sign * base + delta, s};
 }
 
-// DeepLIFT rescale cases: dy and dx over a grid of signs, zero, small and
-// near-limit magnitudes (|dx|, |dy| < 2^16), every shift 0..30, and both
-// derivative fallbacks.
+// DeepLIFT rescale cases: wide pre-activations z, z0 over a grid of signs,
+// zero, small and int32-limit magnitudes, tanh outputs y, y0 over a few
+// pairs, and wide formats zf around the tiny-|z - z0| threshold's range.
 inline constexpr int kRescaleValues = 13;
 inline constexpr std::int32_t kRescaleGrid[kRescaleValues] = {
-    0, 1, -1, 2, -3, 127, -128, 1000, -4097, 16384, -32768, 65535, -65535};
-inline constexpr int kRescaleShifts = 31;
-inline constexpr int kRescaleCases = kRescaleValues * kRescaleValues * kRescaleShifts * 2;
-
+    0, 1, -1, 2, -3, 127, -128, 1000, -4097, 65536, -1048577, 2147483647, -2147483647 - 1};
+inline constexpr int kRescaleFormats = 4;
+inline constexpr int kRescaleFormat[kRescaleFormats] = {5, 12, 20, 27};
+inline constexpr int kRescaleOutputs = 4;
+inline constexpr std::int16_t kRescaleY[kRescaleOutputs][2] = {
+    {0, 0}, {32767, 32767}, {8192, -8192}, {-32768, 1000}};
+inline constexpr int kRescaleCases =
+    kRescaleValues * kRescaleValues * kRescaleFormats * kRescaleOutputs;
 struct RescaleCase {
-  std::int32_t dy, dx;
-  int shift;
-  std::int16_t fallback;
+  std::int32_t z, z0;
+  std::int16_t y, y0;
+  int zf;
 };
-
 inline RescaleCase rescale_case(int index) {
-  const int fb = index % 2;
-  const int s = (index / 2) % kRescaleShifts;
-  const int ix = (index / (2 * kRescaleShifts)) % kRescaleValues;
-  const int iy = index / (2 * kRescaleShifts * kRescaleValues);
-  return {kRescaleGrid[iy], kRescaleGrid[ix], s, static_cast<std::int16_t>(fb != 0 ? 16384 : 164)};
+  const int iy = index % kRescaleOutputs;
+  const int f = (index / kRescaleOutputs) % kRescaleFormats;
+  const int i0 = (index / (kRescaleOutputs * kRescaleFormats)) % kRescaleValues;
+  const int i1 = index / (kRescaleOutputs * kRescaleFormats * kRescaleValues);
+  return {kRescaleGrid[i1], kRescaleGrid[i0], kRescaleY[iy][0], kRescaleY[iy][1],
+          kRescaleFormat[f]};
 }
-
+// The fixed-latency division's operands for a case: num < 2^59, 1 <= den < 2^32.
+inline std::uint64_t div_num(const RescaleCase& c) {
+  return static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.z)) << c.zf;
+}
+inline std::uint64_t div_den(const RescaleCase& c) {
+  return static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.z0)) | 1u;
+}
+// The activation on the accumulator takes shifts up to 38.
+inline int act_shift(const RequantCase& c) { return c.shift < 38 ? c.shift : 38; }
 }  // namespace jezero::cross

@@ -34,8 +34,8 @@ struct Vectors {
   std::vector<std::int16_t> det_in, det_out;  // det_out: p, attack
   std::vector<std::int16_t> monitor;          // per agent, pair: status, shap, p, attack
   std::vector<std::int32_t> select;           // altitude, agent
-  std::uint64_t leaky = 0, leaky_deriv = 0, tanh = 0, sigmoid = 0, tanh_deriv = 0, requant = 0,
-                rescale = 0;
+  std::uint64_t requant_act = 0, rescale_leaky = 0, tanh = 0, sigmoid = 0, rescale_tanh = 0,
+                requant = 0, div = 0;
   std::uint64_t output_digest = 0;
 };
 
@@ -43,10 +43,6 @@ std::int16_t i16(int v) { return static_cast<std::int16_t>(v); }
 
 // The spec's tanh derivative (docs/integer-spec.md) from the reference's
 // primitives: sat16(16384 - round(y^2, 16)).
-std::int16_t tanh_deriv_ref(std::int16_t y) {
-  return cg::ref::saturate(16384 - cg::ref::round_shift(std::int64_t{y} * y, 16));
-}
-
 void networks(const cg::QFlight& q, Vectors& v, Fnv& out) {
   const int bytes = q.px * q.px * q.channels;
   const int nf = q.features, na = q.actions, ns = q.actions * q.features;
@@ -92,11 +88,11 @@ void networks(const cg::QFlight& q, Vectors& v, Fnv& out) {
   Rng r{12345};
   std::vector<std::int16_t> x(static_cast<std::size_t>(nf));
   for (std::size_t k = 0; k < q.agents.size(); ++k) {
-    const auto& bg = q.bg_features[k];
+    const auto& bg = q.agents[k].bg_features;
     for (int n = 0; n < kShapInputsPerAgent; ++n) {
       const int kind = n % 5;
       for (int i = 0; i < nf; ++i) {
-        const std::int16_t b = bg[static_cast<std::size_t>((n % q.background) * nf + i)];
+        const std::int16_t b = bg[static_cast<std::size_t>((n % q.agents[k].background) * nf + i)];
         const auto rnd = r.next();
         x[static_cast<std::size_t>(i)] = kind == 0   ? i16(static_cast<int>(rnd & 0xFFFF) - 32768)
                                          : kind == 1 ? i16(i % 2 != 0 ? 32767 : -32768)
@@ -139,30 +135,35 @@ void networks(const cg::QFlight& q, Vectors& v, Fnv& out) {
 }
 
 void primitives(const cg::QFlight& q, Vectors& v) {
-  Fnv leaky, leaky_deriv, tanh, sigmoid, tanh_deriv, requant, rescale;
+  Fnv act, leaky, tanh, sigmoid, tanh_rescale, requant, div;
   for (int i = -32768; i <= 32767; ++i) {
     const std::int16_t x = i16(i);
-    leaky.i16(cg::ref::leaky(x));
-    leaky_deriv.i16(i16(i > 0 ? 16384 : 164));
     tanh.i16(cg::ref::lookup(q.tanh_table, x));
     sigmoid.i16(cg::ref::lookup(q.sigmoid_table, x));
-    tanh_deriv.i16(tanh_deriv_ref(x));
   }
   for (int i = 0; i < kRequantCases; ++i) {
     const RequantCase c = requant_case(i);
     requant.i16(cg::ref::saturate(cg::ref::round_shift(c.acc, c.shift)));
+    // The spec's activation on the accumulator, written out (integer-spec.md).
+    const int s = act_shift(c);
+    act.i16(cg::ref::saturate(c.acc < 0 ? cg::ref::round_shift(c.acc * 167772, s + 24)
+                                        : cg::ref::round_shift(c.acc, s)));
+    act.i16(cg::ref::saturate(c.acc < 0 ? 0 : cg::ref::round_shift(c.acc, s)));
   }
   for (int i = 0; i < kRescaleCases; ++i) {
     const RescaleCase c = rescale_case(i);
-    rescale.i16(cg::ref::rescale(c.dy, c.dx, c.shift, c.fallback));
+    leaky.i16(cg::ref::rescale_leaky(c.z, c.z0));
+    tanh_rescale.i16(cg::ref::rescale_tanh(c.y, c.y0, c.z, c.z0, c.zf));
+    const std::uint64_t n = div_num(c), d = div_den(c);
+    div.i16(i16(static_cast<int>(n / d < 16384 ? n / d : 16384)));
   }
-  v.leaky = leaky.h;
-  v.leaky_deriv = leaky_deriv.h;
+  v.requant_act = act.h;
+  v.rescale_leaky = leaky.h;
   v.tanh = tanh.h;
   v.sigmoid = sigmoid.h;
-  v.tanh_deriv = tanh_deriv.h;
+  v.rescale_tanh = tanh_rescale.h;
   v.requant = requant.h;
-  v.rescale = rescale.h;
+  v.div = div.h;
 }
 
 template <class T>
@@ -194,13 +195,13 @@ void write_header(const std::filesystem::path& path, const cg::QFlight& q, const
     o << "inline constexpr int kAltitudes = " << kAltitudes.size() << ";\n";
     digest(o, "kFrameDigest", v.frame_digest);
     digest(o, "kOutputDigest", v.output_digest);
-    digest(o, "kLeakyDigest", v.leaky);
-    digest(o, "kLeakyDerivDigest", v.leaky_deriv);
+    digest(o, "kRequantActDigest", v.requant_act);
+    digest(o, "kRescaleLeakyDigest", v.rescale_leaky);
     digest(o, "kTanhDigest", v.tanh);
     digest(o, "kSigmoidDigest", v.sigmoid);
-    digest(o, "kTanhDerivDigest", v.tanh_deriv);
+    digest(o, "kRescaleTanhDigest", v.rescale_tanh);
     digest(o, "kRequantDigest", v.requant);
-    digest(o, "kRescaleDigest", v.rescale);
+    digest(o, "kDivDigest", v.div);
     o << "// per agent, pair: agent, features, actions\n";
     array(o, "std::int16_t", "kGnc", v.gnc);
     o << "// per agent, pair: status, SHAP (action-major), P(attack) Q15, attack\n";

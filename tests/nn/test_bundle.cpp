@@ -74,9 +74,14 @@ TEST_F(BundleTest, RoundTrip) {
   EXPECT_EQ(b.action_scaling.thrust_z_max_n, 13258.0);
   EXPECT_EQ(b.training.seed, 5u);
   EXPECT_EQ(b.file_sha256, bundle_.file_sha256);
-  EXPECT_EQ(b.file_sha256.size(), 5u);
-  EXPECT_EQ(b.background.features, bundle_.background.features);  // exact through JSON
-  EXPECT_EQ(b.background.weights, bundle_.background.weights);
+  EXPECT_EQ(b.format_version, 2);
+  EXPECT_EQ(b.file_sha256.size(), 7u);  // 3 agents + 3 backgrounds + detector
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Background& got = b.agents[k].background;
+    EXPECT_EQ(b.agents[k].background_file, "background" + std::to_string(k + 1) + ".json");
+    EXPECT_EQ(got.features, bundle_.agents[k].background.features);  // exact through JSON
+    EXPECT_EQ(got.weights, bundle_.agents[k].background.weights);
+  }
   for (std::size_t k = 0; k < 3; ++k)
     for (const auto& [name, t] : bundle_.agents[k].graph.initializers)
       EXPECT_EQ(b.agents[k].graph.initializers.at(name).data, t.data) << name;
@@ -85,12 +90,68 @@ TEST_F(BundleTest, RoundTrip) {
 
 TEST_F(BundleTest, WeightedSummaryBackgroundRoundTrips) {
   Bundle b = bundle_;
-  b.background.summary = true;
-  b.background.weights = {0.5, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05, 0.05};
+  b.agents[1].background.summary = true;
+  b.agents[1].background.weights = {0.5, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05, 0.05};
   write_bundle(dir_, b);
   const Bundle back = read_bundle(dir_);
-  EXPECT_TRUE(back.background.summary);
-  EXPECT_EQ(back.background.weights, b.background.weights);
+  EXPECT_TRUE(back.agents[1].background.summary);
+  EXPECT_FALSE(back.agents[0].background.summary);
+  EXPECT_EQ(back.agents[1].background.weights, b.agents[1].background.weights);
+}
+
+TEST_F(BundleTest, EachAgentHasItsOwnBackground) {
+  // Each agent's background is its own features on the same random frames:
+  // different networks, different features.
+  EXPECT_NE(bundle_.agents[0].background.features, bundle_.agents[1].background.features);
+  EXPECT_NE(bundle_.agents[1].background.features, bundle_.agents[2].background.features);
+  const json m = manifest();
+  for (int k = 0; k < 3; ++k) {
+    const json& bg = m["agents"][k]["shap_background"];
+    EXPECT_EQ(bg["file"], "background" + std::to_string(k + 1) + ".json");
+    EXPECT_EQ(bg["samples"], 8);
+  }
+  EXPECT_FALSE(m.contains("shap_background"));
+}
+
+TEST_F(BundleTest, FormatOneReadsTheSharedBackgroundForEveryAgent) {
+  // A format-1 bundle: one top-level background.json (agent 1's features).
+  json m = manifest();
+  m["format_version"] = 1;
+  const std::string shared = read("background1.json");
+  for (int k = 0; k < 3; ++k) {
+    m["agents"][k].erase("shap_background");
+    const std::string name = "background" + std::to_string(k + 1) + ".json";
+    m["files"].erase(name);
+    fs::remove(dir_ / name);
+  }
+  write("background.json", shared);
+  m["files"]["background.json"] = sha256_hex(shared);
+  m["shap_background"] = {{"file", "background.json"}, {"samples", 8}, {"summary", false}};
+  set_manifest(m);
+  const Bundle b = read_bundle(dir_);
+  EXPECT_EQ(b.format_version, 1);
+  for (std::size_t k = 0; k < 3; ++k)
+    EXPECT_EQ(b.agents[k].background.features, bundle_.agents[0].background.features) << k;
+  // Written again, it becomes format 2 with a file per agent.
+  Bundle again = b;
+  write_bundle(dir_ / "v2", again);
+  const Bundle v2 = read_bundle(dir_ / "v2");
+  EXPECT_EQ(v2.format_version, 2);
+  EXPECT_EQ(v2.agents[2].background.features, bundle_.agents[0].background.features);
+}
+
+TEST_F(BundleTest, FormatTwoWithoutAgentBackground) {
+  json m = manifest();
+  m["agents"][1].erase("shap_background");
+  set_manifest(m);
+  const std::string e = error();
+  EXPECT_NE(e.find("agents[1].shap_background"), std::string::npos) << e;
+}
+
+TEST_F(BundleTest, RepeatedFileNamesAreRefusedOnWrite) {
+  Bundle b = bundle_;
+  b.agents[2].background_file = "background1.json";
+  EXPECT_THROW(write_bundle(dir_ / "clash", b), std::invalid_argument);
 }
 
 TEST_F(BundleTest, MissingManifest) {
@@ -145,10 +206,10 @@ TEST_F(BundleTest, MissingFile) {
 
 TEST_F(BundleTest, UnhashedFile) {
   json m = manifest();
-  m["files"].erase("background.json");
+  m["files"].erase("background2.json");
   set_manifest(m);
   const std::string e = error();
-  EXPECT_NE(e.find("no SHA-256 for background.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("no SHA-256 for background2.json"), std::string::npos) << e;
 }
 
 TEST_F(BundleTest, PathOutsideBundle) {
@@ -195,18 +256,18 @@ TEST_F(BundleTest, UnsupportedOperator) {
 }
 
 TEST_F(BundleTest, BadBackgroundWeights) {
-  json bg = json::parse(read("background.json"));
+  json bg = json::parse(read("background3.json"));
   bg["weights"][0] = -1.0;
-  replace_hashed("background.json", bg.dump());
+  replace_hashed("background3.json", bg.dump());
   const std::string e = error();
-  EXPECT_NE(e.find("background.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("background3.json"), std::string::npos) << e;
   EXPECT_NE(e.find("negative"), std::string::npos) << e;
 }
 
 TEST_F(BundleTest, BackgroundOfWrongWidth) {
-  json bg = json::parse(read("background.json"));
+  json bg = json::parse(read("background1.json"));
   bg["features"][2].push_back(0.0);
-  replace_hashed("background.json", bg.dump());
+  replace_hashed("background1.json", bg.dump());
   const std::string e = error();
   EXPECT_NE(e.find("features[2]"), std::string::npos) << e;
 }

@@ -94,8 +94,8 @@ TEST(DeepShap, HeadFromAgentGraphMatchesActor) {
   actor.forward(ft, fp, p);
   const Vec<double> out = head_output(head, p.features.col(0).cast<double>());
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(out(k), p.action(k, 0), 1e-6);
-  const Mat<double> phi = deep_shap(head, p.features.col(0).cast<double>(), b.background);
-  const Vec<double> delta = out - expected_output(head, b.background);
+  const Mat<double> phi = deep_shap(head, p.features.col(0).cast<double>(), b.agents[0].background);
+  const Vec<double> delta = out - expected_output(head, b.agents[0].background);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(phi.row(k).sum(), delta(k), 1e-9);
 }
 

@@ -23,23 +23,38 @@ endif()
 
 set(golden ${JEZERO_ROOT}/tests/codegen/golden/tiny-random)
 set(cross ${JEZERO_ROOT}/tests/cross)
-set(sources ${golden}/jezero_agent1.cpp ${golden}/jezero_agent2.cpp ${golden}/jezero_agent3.cpp
-    ${golden}/jezero_detector.cpp ${golden}/jezero_flight.cpp ${golden}/jezero_tables.cpp
-    ${cross}/bitexact_main.cpp)
+set(flight_sources ${golden}/jezero_agent1.cpp ${golden}/jezero_agent2.cpp
+    ${golden}/jezero_agent3.cpp ${golden}/jezero_detector.cpp ${golden}/jezero_flight.cpp
+    ${golden}/jezero_tables.cpp)
+set(sources ${cross}/bitexact_main.cpp)
 if(JEZERO_CROSS_PLATFORM STREQUAL "mps2")
   list(APPEND sources ${cross}/baremetal/startup.cpp ${cross}/baremetal/semihost.cpp)
 else()
   list(APPEND sources ${cross}/platform_hosted.cpp)
 endif()
 
-# The flight flags of tests/codegen (generated code and what calls it).
+# The flight flags of tests/codegen (generated code and what calls it),
+# with the compiler's switch that keeps zeroing and copy loops as loops
+# (else gcc calls memset at -O2 / -Os; docs/codegen.md "Flight flags").
 set(flight_flags -fno-exceptions -fno-rtti -Wall -Wextra -Werror -pedantic -Wconversion
-    -Wsign-conversion -Wshadow)
+    -Wsign-conversion -Wshadow $<$<CXX_COMPILER_ID:GNU>:-fno-tree-loop-distribute-patterns>
+    $<$<CXX_COMPILER_ID:Clang>:-fno-builtin>)
+set(cross_nm ${CMAKE_NM})
+if(NOT cross_nm)
+  message(FATAL_ERROR "no nm for this toolchain (CMAKE_NM)")
+endif()
 
 string(REPLACE "," ";" opts "${JEZERO_CROSS_OPTS}")
 foreach(opt IN LISTS opts)
+  # The flight code alone, so that nm can check what it calls.
+  add_library(flight_${opt} OBJECT ${flight_sources})
+  target_include_directories(flight_${opt} PRIVATE ${golden} ${JEZERO_ROOT})
+  target_compile_options(flight_${opt} PRIVATE -${opt} ${flight_flags})
+  add_custom_target(flight_${opt}_nm ALL
+    COMMAND sh ${cross}/nm_check.sh ${cross_nm} $<TARGET_OBJECTS:flight_${opt}>
+    DEPENDS flight_${opt} COMMAND_EXPAND_LISTS VERBATIM)
   set(exe bitexact_${opt})
-  add_executable(${exe} ${sources})
+  add_executable(${exe} ${sources} $<TARGET_OBJECTS:flight_${opt}>)
   target_include_directories(${exe} PRIVATE ${golden} ${JEZERO_ROOT} ${JEZERO_CROSS_VECTORS_DIR})
   target_compile_options(${exe} PRIVATE -${opt} ${flight_flags})
   if(JEZERO_CROSS_PLATFORM STREQUAL "mps2")
