@@ -3,6 +3,8 @@
 // the generated flight API with C linkage and default visibility (the rest
 // of the object is built with -fvisibility=hidden, so calls inside it bind
 // locally). Flight rules: no heap, no exceptions, fixed loops.
+#include <type_traits>
+
 #include "jezero_flight.hpp"
 #include "verify/shim/flight_shim_abi.hpp"
 
@@ -10,6 +12,18 @@ namespace g = jezero::generated;
 namespace s = jezero::verify::shim;
 
 static_assert(g::kAgents <= s::kMaxAgents, "the shim carries at most kMaxAgents feature formats");
+
+namespace {
+// kBackground is one count for all agents (bundle format 1) or one per agent.
+template <class T>
+constexpr int32_t background_of(const T& counts, int k) {
+  if constexpr (std::is_array_v<T>) {
+    return counts[k];
+  } else {
+    return counts;
+  }
+}
+}  // namespace
 
 #define JEZERO_SHIM_EXPORT __attribute__((visibility("default")))
 
@@ -22,9 +36,10 @@ JEZERO_SHIM_EXPORT void jezero_shim_constants(s::FlightConstants* out) {
   out->features = g::kFeatures;
   out->actions = g::kActions;
   out->agents = g::kAgents;
-  out->background = g::kBackground;
-  for (int k = 0; k < s::kMaxAgents; ++k)
+  for (int k = 0; k < s::kMaxAgents; ++k) {
     out->features_frac[k] = k < g::kAgents ? g::kFeaturesFrac[k] : 0;
+    out->background[k] = k < g::kAgents ? background_of(g::kBackground, k) : 0;
+  }
   out->actions_frac = g::kActionsFrac;
   out->shap_frac = g::kShapFrac;
   out->attack_frac = g::kAttackFrac;

@@ -10,12 +10,13 @@
 
 namespace jezero::verify::shim {
 
-inline constexpr int32_t kShimAbiVersion = 1;
+inline constexpr int32_t kShimAbiVersion = 2;
 inline constexpr int kMaxAgents = 8;
 
 struct FlightConstants {
   int32_t shim_abi_version;
-  int32_t frame_px, frame_bytes, features, actions, agents, background;
+  int32_t frame_px, frame_bytes, features, actions, agents;
+  int32_t background[kMaxAgents];     // DeepSHAP background samples of agent k
   int32_t features_frac[kMaxAgents];  // agent k's features are Q(features_frac[k-1])
   int32_t actions_frac, shap_frac, attack_frac;
   int16_t attack_threshold_q15;
