@@ -243,7 +243,6 @@ void run_infer(const InferOptions& o) {
     for (int k : o.summaries)
       if (k < n_full)
         bgs.emplace_back(fmt::format("k-means {}", k), kmeans_summary(full, k, o.kmeans_seed));
-    bgs.emplace_back(fmt::format("bundle's ({})", agent.background.size()), agent.background);
     const std::string k = std::to_string(agent.index);
     for (const auto& [name, bg] : bgs) {
       std::vector<double> ns;

@@ -47,9 +47,11 @@ TaskTiming analyse(std::string task, std::string condition, std::vector<double> 
     t.gev = fit_gev(maxima);
     t.pwcet_gumbel = pwcet(t.gumbel, t.block, p_exceed);
     t.pwcet_gev = pwcet(t.gev, t.block, p_exceed);
-    t.pwcet =
-        std::max(t.gumbel.converged ? t.pwcet_gumbel : 0.0, t.gev.converged ? t.pwcet_gev : 0.0);
-    if (!t.gumbel.converged && !t.gev.converged) t.pwcet = std::max(t.pwcet_gumbel, t.pwcet_gev);
+    // The Gumbel tail is the measurement-based convention (the GEV's shape
+    // estimate from tens of maxima is too uncertain to extrapolate to 1e-9);
+    // the GEV stays beside it in the report, with a flag on a heavy tail.
+    t.pwcet = t.gumbel.converged ? t.pwcet_gumbel : t.pwcet_gev;
+    t.heavy_tail = t.gev.converged && t.gev.xi > kHeavyTailXi;
     // Never below what was seen.
     t.pwcet = std::max(t.pwcet, t.summary.max);
   } else {
@@ -76,6 +78,7 @@ nlohmann::json to_json(const TaskTiming& t, bool with_samples) {
                       {"pwcet_gumbel_us", t.pwcet_gumbel},
                       {"pwcet_gev_us", t.pwcet_gev},
                       {"pwcet_us", t.pwcet},
+                      {"heavy_tail", t.heavy_tail},
                       {"deadline_us", t.deadline_us},
                       {"margin_us", t.margin_us}};
   if (t.fitted) {

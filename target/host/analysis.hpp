@@ -28,12 +28,15 @@ struct TaskTiming {
   int block = 0;  // activations per block maximum
   EvFit gumbel, gev;
   double pwcet_gumbel = 0, pwcet_gev = 0;  // us at p_exceed per activation
-  double pwcet = 0;                        // us: the larger of the converged fits
-  double p_exceed = 0;                     // per activation
+  double pwcet = 0;                        // us: the Gumbel fit's, never below the max observed
+  bool heavy_tail = false;  // GEV shape above kHeavyTailXi: the Gumbel may be optimistic
+  double p_exceed = 0;      // per activation
   double deadline_us = 0;
   double margin_us = 0;  // deadline - pwcet
   bool fitted = false;   // enough maxima for a fit
 };
+
+inline constexpr double kHeavyTailXi = 0.1;
 
 // Nearest-rank quantile q in (0, 1] of unsorted values.
 double quantile(std::vector<double> v, double q);

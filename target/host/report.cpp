@@ -110,8 +110,9 @@ std::string report_markdown(const nlohmann::json& r) {
                     r["inputs"]["note"].get<std::string>());
   md += fmt::format(
       "Deadline: {} us (the control period). pWCET: the time exceeded with probability {:g} "
-      "per activation, from Gumbel and GEV maximum-likelihood fits of block maxima; the "
-      "larger of the two is used, never below the maximum observed.\n\n",
+      "per activation, from the Gumbel maximum-likelihood fit of block maxima (the GEV fit "
+      "beside it; a shape above 0.1 is flagged as a heavy tail), never below the maximum "
+      "observed.\n\n",
       r["deadline_us"].get<double>(), r["p_exceed_per_activation"].get<double>());
   md += "## Warnings\n\n";
   if (r["warnings"].empty())
@@ -129,7 +130,8 @@ std::string report_markdown(const nlohmann::json& r) {
     const auto& s = t["summary_us"];
     const auto& iid = t["iid"];
     const bool fitted = t["fitted"];
-    const std::string iid_note = iid["independent"].get<bool>() ? "" : " (i.i.d. rejected)";
+    std::string iid_note = iid["independent"].get<bool>() ? "" : " (i.i.d. rejected)";
+    if (t.value("heavy_tail", false)) iid_note += " (GEV: heavy tail)";
     md += fmt::format(
         "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}{} | {} ({:.2f} "
         "%) |\n",
@@ -194,9 +196,9 @@ std::string report_markdown(const nlohmann::json& r) {
   if (!r["mcu"].empty()) {
     md += "## Cortex-M builds (QEMU, -icount)\n\n";
     md +=
-        "| target | image text / data / bss | flight code ROM | flight code RAM (+ stack) | GNC "
-        "instructions | "
-        "monitor instructions |\n|---|---|---|---|---|---|\n";
+        "| target | image text / data / bss | flight code ROM | flight code RAM: arenas + "
+        "executive "
+        "(+ stack) | GNC instructions | monitor instructions |\n|---|---|---|---|---|---|\n";
     for (const auto& m : r["mcu"]) {
       double gmin = 1e300, gmax = 0, mmin = 1e300, mmax = 0;
       for (const auto& rec : m["records"]) {
@@ -206,10 +208,11 @@ std::string report_markdown(const nlohmann::json& r) {
         mmax = std::max(mmax, rec["monitor_instructions"].get<double>());
       }
       md += fmt::format(
-          "| {} | {} / {} / {} | {} | {} (+ {}) | {:.0f} .. {:.0f} | {:.0f} .. {:.0f} |\n",
+          "| {} | {} / {} / {} | {} | {} + {} (+ {}) | {:.0f} .. {:.0f} | {:.0f} .. {:.0f} |\n",
           m["target"].get<std::string>(), m["text"].get<long>(), m["data"].get<long>(),
           m["bss"].get<long>(), m["flight_code"]["rom_bytes"].get<long>(),
           m["flight_code"]["ram_bytes"].get<long>(),
+          m["flight_code"]["executive_static_bytes"].get<long>(),
           std::max(m["stack"]["gnc"]["bytes"].get<long>(),
                    m["stack"]["monitor"]["bytes"].get<long>()),
           gmin, gmax, mmin, mmax);

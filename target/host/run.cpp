@@ -155,6 +155,9 @@ nlohmann::json measure_mcu(const WcetOptions& o, const McuTarget& t) {
   for (auto& a : read_run_file(dir / "wcet_mcu.run")) cmd.push_back(a);
   const std::string outp = run_checked(cmd, t.name + " run");
   const auto recs = parse_mcu_output(outp);
+  static const std::regex exec_bytes(R"(executive_static_bytes=(\d+))");
+  std::smatch em;
+  const long executive_bytes = std::regex_search(outp, em, exec_bytes) ? std::stol(em[1]) : -1;
   if (recs.size() != o.mcu_inputs.size()) throw std::runtime_error(t.name + " printed:\n" + outp);
   const SectionSizes sz =
       parse_size_output(run_checked({"arm-none-eabi-size", elf.string()}, "size"));
@@ -181,7 +184,8 @@ nlohmann::json measure_mcu(const WcetOptions& o, const McuTarget& t) {
             {"data", flight.data},
             {"bss", flight.bss},
             {"rom_bytes", flight.rom()},
-            {"ram_bytes", flight.ram()}}},
+            {"ram_bytes", flight.ram()},
+            {"executive_static_bytes", executive_bytes}}},
           {"records", rj},
           {"stack",
            {{"gnc", to_json(stack_bound(g, "GncTask::activate"))},

@@ -112,6 +112,9 @@ int jezero::cross::run_bitexact() {
   write_u64(per4096);
   platform_write(" empty_ticks=");
   write_u64(empty);
+  // The executive's static objects (frames, hand-over slots, messages).
+  platform_write(" executive_static_bytes=");
+  write_u64(sizeof g_links + sizeof g_gnc + sizeof g_monitor);
   platform_write("\n");
   if (per4096 == 0) {
     platform_write("FAIL: the timer does not advance (run with -icount)\n");
