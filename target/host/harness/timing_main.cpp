@@ -92,6 +92,18 @@ void load_pair(const jezero::wcet::InputRecord& r) {
   std::memcpy(g_gnc.previous_frame(), r.frame_prev.data(), gen::kFrameBytes);
 }
 
+// The kernel's real-time throttling budget, for the report.
+std::string rt_budget() {
+  auto read = [](const char* path) {
+    std::ifstream f(path);
+    std::string v;
+    f >> v;
+    return v.empty() ? std::string("?") : v;
+  };
+  return read("/proc/sys/kernel/sched_rt_runtime_us") + " us per " +
+         read("/proc/sys/kernel/sched_rt_period_us") + " us";
+}
+
 std::int64_t ns_since(Clock::time_point t0) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count();
 }
@@ -107,6 +119,7 @@ int main(int argc, char** argv) try {
   out["cache"] = o.cache;
   out["repeat"] = o.repeat;
   out["inputs"] = inputs.size();
+  out["rt_budget"] = rt_budget();
   out["mlock"] = o.realtime ? granted_json(jezero::wcet::lock_memory())
                             : nlohmann::json{{"ok", false}, {"detail", "not requested"}};
   jezero::wcet::CacheFlusher flusher;
@@ -138,6 +151,11 @@ int main(int argc, char** argv) try {
       }
     }
     for (std::size_t i = 0; i < n; ++i) {
+      // Idle as long as the last iteration was busy: a SCHED_FIFO thread
+      // busy for more than sched_rt_runtime_us per sched_rt_period_us (95 %
+      // by default) is throttled by the kernel for the rest of the period,
+      // which would show as ~50 ms outliers that flight never sees.
+      const auto busy_from = Clock::now();
       const auto& r = inputs[i % inputs.size()];
       if (gnc) {
         load_pair(r);
@@ -156,6 +174,7 @@ int main(int argc, char** argv) try {
         if (!judged) throw std::runtime_error("monitor found no features to judge");
         agents.push_back(messages[i % messages.size()].agent);
       }
+      std::this_thread::sleep_for(Clock::now() - busy_from);
     }
   } else {
     // Both rate groups at once: each thread activates its task at its own
