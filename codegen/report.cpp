@@ -29,11 +29,19 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
       const FAgentTrace t = run_agent(fa, frames[i].t.data(), frames[i].prev.data());
       ref::agent(q, a, frames[i].t.data(), frames[i].prev.data(), f.data(), act.data());
       const double scale[3] = {q.thrust_xy_max_n, q.thrust_xy_max_n, q.thrust_z_max_n / 2.0};
+      std::vector<double> fq(f.size());
+      for (std::size_t j = 0; j < f.size(); ++j) fq[j] = f[j] * ff;
+      std::vector<std::vector<double>> pre, post;
+      run_head(fa, fq, pre, post);
       for (int j = 0; j < q.actions; ++j) {
-        const double err = std::abs(t.actions()[static_cast<std::size_t>(j)] -
-                                    act[static_cast<std::size_t>(j)] / 32768.0) *
-                           scale[std::min(j, 2)];
+        const std::size_t jj = static_cast<std::size_t>(j);
+        const double sc = scale[std::min(j, 2)];
+        const double err = std::abs(t.actions()[jj] - act[jj] / 32768.0) * sc;
         ae.thrust_max_n = std::max(ae.thrust_max_n, err);
+        ae.thrust_from_features_max_n = std::max(ae.thrust_from_features_max_n,
+                                                 std::abs(post.back()[jj] - t.actions()[jj]) * sc);
+        ae.thrust_head_own_max_n =
+            std::max(ae.thrust_head_own_max_n, std::abs(act[jj] / 32768.0 - post.back()[jj]) * sc);
         sum += err;
       }
       for (int j = 0; j < q.features; ++j)
@@ -153,6 +161,12 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
                      a.frames, num(a.thrust_max_n), num(a.thrust_mean_n), num(a.features_max),
                      a.shap_frames, num(a.shap_max), num(a.shap_rel()), num(a.shap_bound),
                      num(a.shap_mean), num(a.shap_scale), num(a.p_attack_max));
+  s += "\nSplit of the max thrust error (N): from the features' error (float head on the fixed "
+       "features) and the head's own rounding (fixed head against float head on the same "
+       "features).\n\n| agent | from features | head's own |\n|---|---|---|\n";
+  for (const AgentErrors& a : err.agents)
+    s += fmt::format("| {} | {} | {} |\n", a.index, num(a.thrust_from_features_max_n),
+                     num(a.thrust_head_own_max_n));
   s += "\n## Formats\n\nInterval max: proved by interval arithmetic from the input bounds "
        "(frames in [0, 1]), clipped at each tensor's format. Saturated: integer results clamped on "
        "the calibration data (integer reference).\n\n";

@@ -27,7 +27,12 @@ struct AgentErrors {
   int index = 1;
   int frames = 0;
   double thrust_max_n = 0.0, thrust_mean_n = 0.0;  // N
-  double features_max = 0.0;                       // real units
+  // The split of thrust_max_n: the float head on the dequantised fixed
+  // features against the float head on the float features (what the
+  // features' error costs), and the fixed head against the float head on the
+  // same fixed features (the head's own rounding). N.
+  double thrust_from_features_max_n = 0.0, thrust_head_own_max_n = 0.0;
+  double features_max = 0.0;  // real units
   int shap_frames = 0;
   double shap_max = 0.0, shap_mean = 0.0, shap_scale = 0.0;  // real units; scale = max |SHAP|
   double shap_bound = 0.0;  // the stated bound for shap_max (real units)
