@@ -28,7 +28,11 @@ void add_campaign_options(CLI::App* cmd, verify::CampaignPlan& plan, std::string
       ->capture_default_str();
   cmd->add_option("--seed", plan.first_seed, "first seed (episode i uses seed + i; < 2^63)")
       ->capture_default_str();
-  cmd->add_option("--attack", attack, "attack on the frames: sign-noise (FGSM stand-in) or none")
+  cmd->add_option("--attack", attack, "attack on the frames: fgsm, sign-noise or none")
+      ->capture_default_str();
+  cmd->add_option("--detector-every", plan.detector_every,
+                  "compare the detectors on every k-th step (DeepSHAP is most of a step's cost)")
+      ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   cmd->add_option("--eps", plan.eps_255, "attack strengths in 1/255 (default: scenario eps_255)")
       ->delimiter(',');
@@ -39,7 +43,7 @@ void add_campaign_options(CLI::App* cmd, verify::CampaignPlan& plan, std::string
 void register_verify(CLI::App& app) {
   struct Options {
     verify::VerifyOptions v;
-    std::string attack = "sign-noise";
+    std::string attack = "fgsm";
     bool no_resume = false;
     double min_agreement = 0.995;
   };

@@ -25,6 +25,8 @@ std::string to_string(AttackKind k) {
       return "none";
     case AttackKind::kSignNoise:
       return "sign-noise";
+    case AttackKind::kFgsm:
+      return "fgsm";
   }
   return "?";
 }
@@ -32,13 +34,15 @@ std::string to_string(AttackKind k) {
 AttackKind attack_kind_from_string(const std::string& s) {
   if (s == "none") return AttackKind::kNone;
   if (s == "sign-noise") return AttackKind::kSignNoise;
-  throw std::invalid_argument("attack '" + s + "': expected 'sign-noise' or 'none'");
+  if (s == "fgsm") return AttackKind::kFgsm;
+  throw std::invalid_argument("attack '" + s + "': expected 'fgsm', 'sign-noise' or 'none'");
 }
 
 void attack_frames(const Attack& a, std::uint64_t episode_seed, int step,
                    std::vector<std::uint8_t>& frame_t, std::vector<std::uint8_t>& frame_prev) {
   switch (a.kind) {
     case AttackKind::kNone:
+    case AttackKind::kFgsm:
       return;
     case AttackKind::kSignNoise: {
       // One stream per (episode, step): flights split across ranks draw the same noise.

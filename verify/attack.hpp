@@ -1,9 +1,10 @@
 #pragma once
 // The attack the verifier applies to the frames both controllers see on an
-// attacked episode. Until the FGSM attack of issue #5 (trainer/attack_*)
-// lands, the one kind is the stand-in the code generator calibrates with:
-// random sign noise of eps per pixel and channel, clipped to [0, 255]
-// (codegen::with_sign_noise). The kind is a switch: FGSM joins it as a case.
+// attacked episode: FGSM on the float agent flying the band (issue #5,
+// trainer/attack_gradient.hpp; white box, the attacker knows the float
+// networks), or the stand-in the code generator calibrates with: random sign
+// noise of eps per pixel and channel, clipped to [0, 255]
+// (codegen::with_sign_noise).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -12,7 +13,8 @@ namespace jezero::verify {
 
 enum class AttackKind {
   kNone,
-  kSignNoise,  // stand-in for FGSM: +-eps at random, independent of the networks
+  kSignNoise,  // +-eps at random, independent of the networks
+  kFgsm,       // trainer::FrameAttack, FGSM on the float actor (ClosedLoop applies it)
 };
 
 struct Attack {
@@ -22,10 +24,11 @@ struct Attack {
 };
 
 std::string to_string(AttackKind k);
-// "sign-noise" or "none"; throws std::invalid_argument otherwise.
+// "fgsm", "sign-noise" or "none"; throws std::invalid_argument otherwise.
 AttackKind attack_kind_from_string(const std::string& s);
 
-// Perturbs the frame pair (HWC RGB uint8) of one step in place.
+// Perturbs the frame pair (HWC RGB uint8) of one step in place for the
+// network-independent kinds (kFgsm needs the actor: ClosedLoop).
 // Deterministic in (episode_seed, step).
 void attack_frames(const Attack& a, std::uint64_t episode_seed, int step,
                    std::vector<std::uint8_t>& frame_t, std::vector<std::uint8_t>& frame_prev);

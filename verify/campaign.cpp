@@ -37,7 +37,8 @@ nlohmann::json CampaignPlan::to_json() const {
           {"episodes", episodes},
           {"attacked_episodes", attacked_episodes},
           {"attack", to_string(attack)},
-          {"eps_255", eps_255}};
+          {"eps_255", eps_255},
+          {"detector_every", detector_every}};
 }
 
 std::vector<PlannedRun> plan_runs(const CampaignPlan& p) {

@@ -19,8 +19,9 @@ struct CampaignPlan {
   std::uint64_t first_seed = 2000000;  // below 2^63: never a training seed
   int episodes = 20;                   // clean initial states, each flown by both pilots
   int attacked_episodes = 20;          // the first ones again, attacked, both pilots
-  AttackKind attack = AttackKind::kSignNoise;
+  AttackKind attack = AttackKind::kFgsm;
   std::vector<double> eps_255;  // attacked episode j uses eps_255[j mod size]
+  int detector_every = 1;       // both detectors on steps 0, k, 2k, ... (LoopSettings)
 
   nlohmann::json to_json() const;
 };

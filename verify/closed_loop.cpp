@@ -8,8 +8,10 @@
 #include <stdexcept>
 
 #include "common/input_error.hpp"
+#include "common/rng.hpp"
 #include "nn/deepshap.hpp"
 #include "nn/export.hpp"
+#include "nn/frame_input.hpp"
 
 namespace jezero::verify {
 namespace {
@@ -43,6 +45,7 @@ void StepTally::add(const StepTally& o) {
   thrust_error_sum_n += o.thrust_error_sum_n;
   steps_over_bound += o.steps_over_bound;
   agent_mismatches += o.agent_mismatches;
+  detector_steps += o.detector_steps;
   detector_agree += o.detector_agree;
   float_flags += o.float_flags;
   fixed_flags += o.fixed_flags;
@@ -55,6 +58,7 @@ nlohmann::json StepTally::to_json() const {
           {"thrust_error_sum_n", thrust_error_sum_n},
           {"steps_over_bound", steps_over_bound},
           {"agent_mismatches", agent_mismatches},
+          {"detector_steps", detector_steps},
           {"detector_agree", detector_agree},
           {"float_flags", float_flags},
           {"fixed_flags", fixed_flags},
@@ -68,6 +72,7 @@ StepTally StepTally::from_json(const nlohmann::json& j) {
   t.thrust_error_sum_n = j.at("thrust_error_sum_n").get<double>();
   t.steps_over_bound = j.at("steps_over_bound").get<std::int64_t>();
   t.agent_mismatches = j.at("agent_mismatches").get<std::int64_t>();
+  t.detector_steps = j.at("detector_steps").get<std::int64_t>();
   t.detector_agree = j.at("detector_agree").get<std::int64_t>();
   t.float_flags = j.at("float_flags").get<std::int64_t>();
   t.fixed_flags = j.at("fixed_flags").get<std::int64_t>();
@@ -116,7 +121,8 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
       detector_(bundle.detector, bundle.detector_file),
       threshold_(bundle.detector_threshold),
       scaling_(bundle.action_scaling),
-      frame_actor_(bundle.arch.image_px) {
+      frame_actor_(bundle.arch.image_px),
+      fgsm_(bundle.arch.image_px) {
   const shim::FlightConstants& c = lib.constants();
   const int agents = static_cast<int>(bundle.agents.size());
   const int px = bundle.arch.image_px;
@@ -135,6 +141,11 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
     heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
     backgrounds_.push_back(a.background);
   }
+  const auto chw = static_cast<std::size_t>(3 * px * px);
+  chw_t_.resize(chw);
+  chw_prev_.resize(chw);
+  adv_t_.resize(chw);
+  adv_prev_.resize(chw);
   features_q_.resize(static_cast<std::size_t>(c.features));
   actions_q_.resize(static_cast<std::size_t>(c.actions));
   shap_q_.resize(static_cast<std::size_t>(c.actions * c.features));
@@ -154,6 +165,31 @@ ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vecto
   return {p, p > threshold_};
 }
 
+// FGSM on the float actor of the band (white box), rounded back to the
+// camera's uint8 as the tampered camera of trainer/attack_tamper does.
+void ClosedLoop::fgsm(int agent, double eps_255, std::uint64_t seed, int step) {
+  const int px = lib_.constants().frame_px;
+  nn::frame_hwc_to_chw(frame_t_.data(), px, chw_t_.data());
+  nn::frame_hwc_to_chw(frame_prev_.data(), px, chw_prev_.data());
+  trainer::AttackOptions ao;
+  ao.method = trainer::AttackMethod::kFgsm;
+  ao.eps = eps_255 / 255.0;
+  Rng rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(step) + 1);
+  fgsm_.perturb(actors_.at(static_cast<std::size_t>(agent - 1)), chw_t_.data(), chw_prev_.data(),
+                ao, rng, adv_t_.data(), adv_prev_.data());
+  const int plane = px * px;
+  const auto to_byte = [](float v) {
+    return static_cast<std::uint8_t>(std::clamp(std::lround(v * 255.0f), 0L, 255L));
+  };
+  for (int i = 0; i < plane; ++i)
+    for (int ch = 0; ch < 3; ++ch) {
+      frame_t_[static_cast<std::size_t>(3 * i + ch)] =
+          to_byte(adv_t_[static_cast<std::size_t>(ch * plane + i)]);
+      frame_prev_[static_cast<std::size_t>(3 * i + ch)] =
+          to_byte(adv_prev_[static_cast<std::size_t>(ch * plane + i)]);
+    }
+}
+
 EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
                               const Attack& attack) {
   EpisodeResult r;
@@ -171,20 +207,29 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
   while (!env_.done()) {
     copy_frame(env_.observation().current, frame_t_);
     copy_frame(env_.observation().previous, frame_prev_);
-    attack_frames(attack, seed, env_.steps(), frame_t_, frame_prev_);
-
     const int agent = env_.agent();
+    if (attack.kind == AttackKind::kFgsm && attack.active())
+      fgsm(agent, attack.eps_255, seed, env_.steps());
+    else
+      attack_frames(attack, seed, env_.steps(), frame_t_, frame_prev_);
     frame_actor_.run(actors_.at(static_cast<std::size_t>(agent - 1)), frame_t_.data(),
                      frame_prev_.data());
     const std::int32_t fixed_agent =
         lib_.gnc_step(frame_t_.data(), frame_prev_.data(), altitude_cm(env_.state().p_m.z()),
                       features_q_.data(), actions_q_.data());
-    std::int16_t p_q15 = 0;
-    bool fixed_attack = false;
-    if (lib_.monitor_step(fixed_agent, features_q_.data(), shap_q_.data(), &p_q15, &fixed_attack) !=
-        0)
-      throw std::runtime_error(fmt::format("monitor_step refused agent {}", fixed_agent));
-    const FloatDecision fd = float_detector(agent, frame_actor_.features());
+    if (env_.steps() % std::max(1, settings_.detector_every) == 0) {
+      std::int16_t p_q15 = 0;
+      bool fixed_attack = false;
+      if (lib_.monitor_step(fixed_agent, features_q_.data(), shap_q_.data(), &p_q15,
+                            &fixed_attack) != 0)
+        throw std::runtime_error(fmt::format("monitor_step refused agent {}", fixed_agent));
+      const FloatDecision fd = float_detector(agent, frame_actor_.features());
+      ++t.detector_steps;
+      t.detector_agree += fd.attack == fixed_attack ? 1 : 0;
+      t.float_flags += fd.attack ? 1 : 0;
+      t.fixed_flags += fixed_attack ? 1 : 0;
+      t.p_attack_error_max = std::max(t.p_attack_error_max, std::abs(p_q15 / p_one - fd.p_attack));
+    }
 
     Eigen::Vector3d a_float, a_fixed;
     bool over = false;
@@ -200,10 +245,6 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
     ++t.steps;
     t.steps_over_bound += over ? 1 : 0;
     t.agent_mismatches += fixed_agent != agent ? 1 : 0;
-    t.detector_agree += fd.attack == fixed_attack ? 1 : 0;
-    t.float_flags += fd.attack ? 1 : 0;
-    t.fixed_flags += fixed_attack ? 1 : 0;
-    t.p_attack_error_max = std::max(t.p_attack_error_max, std::abs(p_q15 / p_one - fd.p_attack));
 
     env_.step(pilot == Pilot::kFloat ? a_float : a_fixed);
   }

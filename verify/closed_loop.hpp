@@ -18,6 +18,7 @@
 #include "nn/networks.hpp"
 #include "nn/runner.hpp"
 #include "sim/landing_env.hpp"
+#include "trainer/attack_gradient.hpp"
 #include "trainer/vision_policy.hpp"
 #include "verify/attack.hpp"
 #include "verify/flight_library.hpp"
@@ -34,6 +35,7 @@ struct StepTally {
   double thrust_error_sum_n = 0;                  // N, over axes and steps
   std::int64_t steps_over_bound = 0;              // any axis above the stated max
   std::int64_t agent_mismatches = 0;              // select_agent != the simulator's band
+  std::int64_t detector_steps = 0;                // steps both detectors ran on
   std::int64_t detector_agree = 0;                // same attack decision
   std::int64_t float_flags = 0, fixed_flags = 0;  // steps declared attacked
   double p_attack_error_max = 0;                  // |P_fixed - P_float|
@@ -61,6 +63,10 @@ struct EpisodeResult {
 // Thrust-error bound the tally counts against (N, any axis).
 struct LoopSettings {
   double thrust_error_bound_n = 0;
+  // Both detectors run on steps 0, k, 2k, ... of every flight (1: every
+  // step). The detectors do not steer, so this thins their comparison
+  // without changing any flight; DeepSHAP is most of a step's cost.
+  int detector_every = 1;
 };
 
 class ClosedLoop {
@@ -78,6 +84,7 @@ class ClosedLoop {
     bool attack = false;
   };
   FloatDecision float_detector(int agent, const std::vector<float>& features);
+  void fgsm(int agent, double eps_255, std::uint64_t seed, int step);
 
   sim::LandingEnv env_;
   const FlightLibrary& lib_;
@@ -90,6 +97,8 @@ class ClosedLoop {
   nn::ActionScaling scaling_;
   trainer::FrameActor frame_actor_;
   std::vector<std::uint8_t> frame_t_, frame_prev_;
+  trainer::FrameAttack fgsm_;
+  std::vector<float> chw_t_, chw_prev_, adv_t_, adv_prev_;
   std::vector<std::int16_t> features_q_, actions_q_, shap_q_;
 };
 

@@ -103,9 +103,11 @@ PipelineOutcome run_pipeline(const PipelineOptions& o) {
       s.note = v.passed ? "every criterion met" : "failed: " + f;
     });
 
-  Step wcet_step{"wcet", Status::kNotRun, 0, "",
-                 "not run: wcet not available (jezero wcet, "
-                 "target/host, is being built)"};
+  Step wcet_step{"wcet", Status::kNotRun, 0, "wcet/report.md", "not run: wcet not available"};
+  if (!o.wcet)
+    wcet_step.link.clear();
+  else if (codegen_step.status == Status::kPass)
+    run_step(wcet_step, [&](Step& s) { s.note = o.wcet(build.generated_dir, o.out / "wcet"); });
 
   std::vector<Step> steps{codegen_step, build_step, verify_step, wcet_step};
   bool passed = true;

@@ -58,11 +58,12 @@ nlohmann::json steps_json(const StepTally& t, double bound_n) {
           {"thrust_error_bound_n", bound_n},
           {"steps_over_bound", t.steps_over_bound},
           {"agent_mismatches", t.agent_mismatches},
-          {"detector_agreement", rate(t.detector_agree, t.steps)},
+          {"detector_steps", t.detector_steps},
+          {"detector_agreement", rate(t.detector_agree, t.detector_steps)},
           {"float_attack_flags", t.float_flags},
           {"fixed_attack_flags", t.fixed_flags},
-          {"float_flag_rate", rate(t.float_flags, t.steps)},
-          {"fixed_flag_rate", rate(t.fixed_flags, t.steps)},
+          {"float_flag_rate", rate(t.float_flags, t.detector_steps)},
+          {"fixed_flag_rate", rate(t.fixed_flags, t.detector_steps)},
           {"p_attack_error_max", t.p_attack_error_max}};
 }
 
@@ -133,7 +134,7 @@ VerifyReport make_report(const ReportContext& ctx, const std::vector<EpisodeResu
                           "monitor_step and the float detector decide alike on clean steps",
                           agree_clean, cr.detector_agreement_min,
                           agree_clean >= cr.detector_agreement_min});
-  if (attacked_steps.steps.steps > 0) {
+  if (attacked_steps.steps.detector_steps > 0) {
     const double agree_att = steps["attacked"]["detector_agreement"].get<double>();
     rep.criteria.push_back({"detector_agreement_attacked",
                             "monitor_step and the float detector decide alike on attacked steps",
@@ -169,8 +170,10 @@ VerifyReport make_report(const ReportContext& ctx, const std::vector<EpisodeResu
               {"codegen_errors", ctx.codegen_errors},
               {"plan", ctx.plan.to_json()},
               {"attack_note", ctx.plan.attack == AttackKind::kSignNoise
-                                  ? "stand-in: random sign noise of eps clipped to [0, 255] "
-                                    "until the FGSM attack (issue #5) lands"
+                                  ? "random sign noise of eps clipped to [0, 255] (no gradient)"
+                              : ctx.plan.attack == AttackKind::kFgsm
+                                  ? "FGSM on the float actor of the band (white box), "
+                                    "rounded to uint8"
                                   : to_string(ctx.plan.attack)},
               {"passed", rep.passed()},
               {"criteria", crit},
@@ -191,9 +194,11 @@ VerifyReport make_report(const ReportContext& ctx, const std::vector<EpisodeResu
   m += fmt::format(
       "{} initial states from seed {} flown by the float networks and by the generated "
       "fixed-point code; the first {} again under attack ({}, eps {} /255 in turn). "
-      "Both controllers run on every step on the same frames; the pilot's action flies.\n\n",
+      "Both controllers run on every step on the same frames; the pilot's action flies; the "
+      "two detectors are compared on every {}. step.\n\n",
       ctx.plan.episodes, ctx.plan.first_seed, ctx.plan.attacked_episodes,
-      rep.json["attack_note"].get<std::string>(), nlohmann::json(ctx.plan.eps_255).dump());
+      rep.json["attack_note"].get<std::string>(), nlohmann::json(ctx.plan.eps_255).dump(),
+      ctx.plan.detector_every);
   m += "## Pass criteria\n\n| criterion | value | limit | result |\n|---|---|---|---|\n";
   for (const auto& c : rep.criteria)
     m += fmt::format("| {} (`{}`) | {} | {} | {} |\n", c.what, c.name, num(c.value), num(c.limit),

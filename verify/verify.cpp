@@ -29,6 +29,7 @@ VerifyOutcome verify_library(const VerifyOptions& o, const FlightBuild& build,
   auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
   LoopSettings ls;
   ls.thrust_error_bound_n = codegen::kMaxThrustErrorN;
+  ls.detector_every = plan.detector_every;
   ClosedLoop loop(sc, terrain, bundle, o.bundle.string(), lib, ls);
 
   // Finished flights are kept per (flight library, plan): a different bundle
@@ -58,14 +59,15 @@ VerifyOutcome verify_library(const VerifyOptions& o, const FlightBuild& build,
   // Run facts stay out of the JSON, which must not depend on how it was run.
   rep.markdown += fmt::format(
       "\n## Run\n\n{} flights on {} rank{} in {:.1f} s; flight library `{}` ({}).\n"
-      "Reproduce: `{}jezero verify {} --episodes {} --attacked-episodes {} --seed {}`.\n",
+      "Reproduce: `{}jezero verify {} --episodes {} --attacked-episodes {} --seed {} "
+      "--detector-every {}`.\n",
       results.size(), world.size(), world.size() == 1 ? "" : "s", out.flights_s,
       build.library.string(),
       build.from_cache ? "from the cache"
                        : fmt::format("built: codegen {:.1f} s, compile {:.1f} s", build.codegen_s,
                                      build.compile_s),
       world.size() > 1 ? fmt::format("mpirun -n {} ", world.size()) : "", o.bundle.string(),
-      plan.episodes, plan.attacked_episodes, plan.first_seed);
+      plan.episodes, plan.attacked_episodes, plan.first_seed, plan.detector_every);
   std::filesystem::create_directories(o.out);
   out.report_md = o.out / "report.md";
   out.report_json = o.out / "report.json";

@@ -97,6 +97,7 @@ EpisodeResult flight(std::int64_t run, Pilot pilot, bool attacked, bool landed, 
   r.tally.steps = steps;
   r.tally.thrust_error_max_n = {err_n, 0.0, err_n / 2};
   r.tally.thrust_error_sum_n = 3.0 * static_cast<double>(steps) * err_n / 4;  // mean err_n / 4
+  r.tally.detector_steps = steps;
   r.tally.detector_agree = agree;
   return r;
 }
