@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -66,6 +67,9 @@ void register_experiment(CLI::App& app) {
   t6->callback([o] {
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, -1);
+    // Batch-1 attacks and SHAP: a second OpenMP thread only spins (measured:
+    // 37 % of the time in libgomp on the shared machine).
+    Eigen::setNbThreads(1);
     const sim::Scenario sc = sim::load_scenario(o->scenario);
     auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
     trainer::Table6Options t;

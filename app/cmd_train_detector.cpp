@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 
@@ -44,6 +45,9 @@ void register_train_detector(CLI::App& app) {
   cmd->callback([o] {
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, -1);
+    // Batch-1 attacks and SHAP: a second OpenMP thread only spins (measured:
+    // 37 % of the time in libgomp on the shared machine).
+    Eigen::setNbThreads(1);
     const sim::Scenario sc = sim::load_scenario(o->scenario);
     const std::string command = "jezero train-detector " + o->bundle + " --scenario " +
                                 o->scenario + " --data " + o->data + " --stage " + o->stage;

@@ -28,6 +28,7 @@ AttackTamper::AttackTamper(std::vector<nn::Actor<float>>& actors, int px, Attack
       options_(options),
       window_(window),
       rng_(seed),
+      control_rng_(seed ^ 0xC0747201ULL),
       attack_(px),
       t_(static_cast<std::size_t>(3 * px * px)),
       prev_(t_.size()),
@@ -41,7 +42,16 @@ void AttackTamper::tamper(const sim::LandingEnv& env, const sim::Observation& tr
   nn::frame_hwc_to_chw(truth.current.ptr<std::uint8_t>(), px_, t_.data());
   nn::frame_hwc_to_chw(truth.previous.ptr<std::uint8_t>(), px_, prev_.data());
   nn::Actor<float>& actor = actors_->at(static_cast<std::size_t>(env.agent() - 1));
+  if (controls_) {
+    AttackOptions noise = options_;
+    noise.method = AttackMethod::kRandomSign;
+    attack_.perturb(actor, t_.data(), prev_.data(), noise, control_rng_, adv_t_.data(),
+                    adv_prev_.data());
+    control_sum_ += attack_.last_action_shift();
+  }
   attack_.perturb(actor, t_.data(), prev_.data(), options_, rng_, adv_t_.data(), adv_prev_.data());
+  shift_sum_ += attack_.last_action_shift();
+  ++frames_;
   chw_to_frame(adv_t_.data(), px_, seen.current.ptr<std::uint8_t>());
   chw_to_frame(adv_prev_.data(), px_, seen.previous.ptr<std::uint8_t>());
 }

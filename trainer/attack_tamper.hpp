@@ -24,6 +24,13 @@ class AttackTamper : public sim::CameraTamper {
   // Whether the last tamper() changed the pair (the frame's attack flag).
   bool attacked_last() const { return attacked_last_; }
   const sim::TamperWindow& window() const { return window_; }
+  // With controls on, every attacked pair is also perturbed by random +-eps
+  // noise (not shown to the agent) to compare the action shifts.
+  void measure_controls(bool on) { controls_ = on; }
+  // Mean |a(x') - a(x)|^2 over the attacked frames so far, and of the control.
+  double mean_action_shift() const { return frames_ > 0 ? shift_sum_ / frames_ : 0.0; }
+  double mean_control_shift() const { return frames_ > 0 ? control_sum_ / frames_ : 0.0; }
+  int attacked_frames() const { return frames_; }
 
  private:
   std::vector<nn::Actor<float>>* actors_;
@@ -31,9 +38,13 @@ class AttackTamper : public sim::CameraTamper {
   AttackOptions options_;
   sim::TamperWindow window_;
   Rng rng_;
+  Rng control_rng_;  // its own stream: the attack's draws do not depend on the controls
   FrameAttack attack_;
   std::vector<float> t_, prev_, adv_t_, adv_prev_;
   bool attacked_last_ = false;
+  bool controls_ = false;
+  int frames_ = 0;
+  double shift_sum_ = 0.0, control_sum_ = 0.0;
 };
 
 }  // namespace jezero::trainer

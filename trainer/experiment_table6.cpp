@@ -85,6 +85,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
     int landed = 0, landed_rec = 0, landed_clean = 0, attacked_frames = 0;
     std::vector<double> delays;
     int missed = 0;
+    double shift_fgsm = 0, shift_noise = 0, shift_pgd = 0;
+    int pgd_attacked = 0;
     for (int i = 0; i < o.episodes; ++i) {
       const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(i);
       const auto [length, clean_landed] = clean_flight(seed);
@@ -102,8 +104,11 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
       lo.monitor = &monitor;
       {
         AttackTamper t(agents.actors, sc.camera.image_px, ao, window, attack_seed);
+        t.measure_controls(true);
         lo.tamper = &t;
         const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
+        shift_fgsm += t.mean_action_shift() * t.attacked_frames();
+        shift_noise += t.mean_control_shift() * t.attacked_frames();
         landed += r.landed() ? 1 : 0;
         fgsm.add(r);
         all_fgsm.add(r);
@@ -138,6 +143,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         lo.monitor_only_in_window = true;
         lo.stop_at_step = onset + dp.attack_steps;
         pgd.add(fly_in_loop(env, seed, agents, policy, lo));
+        shift_pgd += t.mean_action_shift() * t.attacked_frames();
+        pgd_attacked += t.attacked_frames();
       }
       progress.update(++done, fmt::format("eps {:g}/255", eps_255));
     }
@@ -161,6 +168,9 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         {"detection_delay_steps", to_json(ds)},
         {"attacks_never_detected", missed},
         {"pgd_tpr", mp.tpr},
+        {"action_shift_fgsm", attacked_frames > 0 ? shift_fgsm / attacked_frames : 0.0},
+        {"action_shift_random_noise", attacked_frames > 0 ? shift_noise / attacked_frames : 0.0},
+        {"action_shift_pgd", pgd_attacked > 0 ? shift_pgd / pgd_attacked : 0.0},
         {"pgd_frames", mp.n}};
     if (kPaper.count(eps_255)) {
       row["paper_landing_success"] = kPaper.at(eps_255).first;
@@ -266,6 +276,13 @@ std::string table6_markdown(const nlohmann::json& r) {
       "{} steps. Episodes per eps: {}, first seed {}.\n",
       r["recovery_hold_steps"].get<int>(), r["rows"][0]["episodes"].get<int>(),
       r["first_seed"].get<std::uint64_t>());
+  s += "\nMean squared action shift |a(x') - a(x)|^2 on the attacked frames (actions in [-1, "
+       "1]^3):\n\n"
+       "| eps | FGSM | PGD | random +-eps noise |\n|---|---|---|---|\n";
+  for (const auto& row : r["rows"])
+    s += fmt::format("| {:g}/255 | {:.4f} | {:.4f} | {:.4f} |\n", row["eps_255"].get<double>(),
+                     row["action_shift_fgsm"].get<double>(), row["action_shift_pgd"].get<double>(),
+                     row["action_shift_random_noise"].get<double>());
   s += "\n### False alarms on benign perturbations (not attacks)\n\n| perturbation | frames | "
        "false alarms |\n|---|---|---|\n";
   for (const auto& row : r["benign"])

@@ -205,7 +205,12 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
                                  const ShapDatasetOptions& opt) {
   const sim::DetectorParams& p = sc.detector;
   BundleAgents agents = BundleAgents::load(opt.bundle_dir);
-  const std::string bundle_sha = sha256_file_hex(opt.bundle_dir / nn::kManifestFile);
+  // The data depend on the agents and their backgrounds, not on the detector
+  // (which train-detector replaces).
+  std::string bundle_sha;
+  for (const auto& [file, sha] : agents.bundle.file_sha256)
+    if (file != agents.bundle.detector_file) bundle_sha += file + ":" + sha + " ";
+  bundle_sha = sha256_hex(bundle_sha);
   const std::string plan = plan_hash(sc, bundle_sha);
   const std::filesystem::path chunks = opt.out_dir / "chunks";
   std::filesystem::create_directories(chunks);
@@ -304,7 +309,7 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
                       {"eps_255", p.eps_255},
                       {"seed", p.seed},
                       {"bundle", opt.bundle_dir.string()},
-                      {"bundle_manifest_sha256", bundle_sha},
+                      {"bundle_agents_sha256", bundle_sha},
                       {"scenario_sha256", sc.sha256},
                       {"command", opt.command_line},
                       {"wall_time_s", progress.elapsed_s()}};

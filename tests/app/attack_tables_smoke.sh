@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# End to end on a tiny configuration: a random bundle, `jezero train-detector`
+# (SHAP data set, detectors, export), a resumed rerun that reuses the chunks,
+# and both `jezero experiment` tables, Markdown and JSON. KEEP=1 keeps the folder.
+set -euo pipefail
+jezero="$1"
+top="$2"
+work=$(mktemp -d)
+trap '[ -n "${KEEP:-}" ] || rm -rf "$work"' EXIT
+
+mkdir -p "$work/configs"
+sed -e "s#^table = .*#table = \"$top/data/atmosphere/jezero_standin.csv\"#" \
+    -e 's/^max_time_s = .*/max_time_s = 12.0/' \
+    -e 's/^max_epochs = .*/max_epochs = 3/' \
+    -e 's/^clean_samples = .*/clean_samples = 24/' \
+    -e 's/^attacked_per_eps = .*/attacked_per_eps = 6/' \
+    -e 's/^eps_255 = .*/eps_255 = [5.0, 20.0]/' \
+    -e 's/^flights_per_chunk = .*/flights_per_chunk = 2/' \
+    -e 's/^experiment_episodes = .*/experiment_episodes = 1/' \
+    -e 's/^benign_episodes = .*/benign_episodes = 1/' \
+    "$top/configs/jezero.toml" > "$work/configs/tiny.toml"
+
+"$jezero" inspect "$work/bundle" --create-random 1 > /dev/null
+"$jezero" train-detector "$work/bundle" --scenario "$work/configs/tiny.toml" --data "$work/data"
+for f in dataset.bin dataset.json detector_report.json plan.sha256 chunks/chunk_00000.bin; do
+  [ -s "$work/data/$f" ] || { echo "missing $f"; exit 1; }
+done
+grep -q '"samples": 36' "$work/data/dataset.json" || { cat "$work/data/dataset.json"; exit 1; }
+grep -q '"detector_test_accuracy"' "$work/bundle/manifest.json"
+"$jezero" inspect "$work/bundle" > /dev/null
+[ ! -e "$work/bundle.new" ] && [ ! -e "$work/bundle.old" ]
+
+# Resume: the chunks are reused (same data set, byte for byte), also after
+# the detector was exported into the bundle.
+sum=$(sha256sum "$work/data/dataset.bin" | cut -d' ' -f1)
+"$jezero" train-detector "$work/bundle" --scenario "$work/configs/tiny.toml" --data "$work/data" --stage data
+[ "$sum" = "$(sha256sum "$work/data/dataset.bin" | cut -d' ' -f1)" ] || { echo "resume changed the data"; exit 1; }
+
+"$jezero" experiment table5 "$work/bundle" --data "$work/data" --out "$work/out" > "$work/t5.txt"
+grep -q "97.16 %" "$work/t5.txt"
+"$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --out "$work/out" > "$work/t6.txt"
+grep -q "48.67 %" "$work/t6.txt"
+for f in table5.md table5.json table6.md table6.json; do
+  [ -s "$work/out/$f" ] || { echo "missing $f"; exit 1; }
+done
+grep -q '"landing_success_with_recovery"' "$work/out/table6.json"
+grep -q '"false_alarm_rate"' "$work/out/table6.json"
+grep -q '"action_shift_random_noise"' "$work/out/table6.json"
+echo "attack tables smoke test passed"
