@@ -33,7 +33,8 @@ print("wcet smoke: ok,", len(r["host"]["tasks"]), "task/condition sets,", len(r[
 PY
 # Determinism of the instruction counts: the same image run again.
 mapfile -t cmd < "$out/work/cortex-m7/wcet_mcu.run"
-a=$(timeout 300 "${cmd[@]}" | grep '^record')
-b=$(timeout 300 "${cmd[@]}" | grep '^record')
+a=$(timeout 300 "${cmd[@]}" </dev/null 2>&1 | grep '^record')
+b=$(timeout 300 "${cmd[@]}" </dev/null 2>&1 | grep '^record')
+[ -n "$a" ] || { echo "the Cortex-M7 image printed no records"; exit 1; }
 [ "$a" = "$b" ] || { echo "instruction counts differ between two runs"; exit 1; }
 echo PASS
