@@ -157,7 +157,11 @@ std::string report_markdown(const nlohmann::json& r) {
         pair["monitor"]["idle"].get<int>(), pair["monitor"]["skipped"].get<int>(),
         pair["stale_decisions"].get<int>());
   if (!r["host"]["grants"].empty())
-    md += "Cold activations: " + r["host"]["grants"][0]["flush"].get<std::string>() + ".\n\n";
+    md += "Cold activations: " + r["host"]["grants"][0]["flush"].get<std::string>() +
+          ". Between activations the measuring thread sleeps as long as it was busy, so "
+          "SCHED_FIFO stays inside the kernel's real-time budget (" +
+          r["host"]["grants"][0].value("rt_budget", std::string("?")) +
+          ") and is never throttled.\n\n";
   if (!r["host"]["corunner"].get<std::string>().empty())
     md += "Co-runner on the other core: `" + r["host"]["corunner"].get<std::string>() + "`.\n\n";
 

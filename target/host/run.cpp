@@ -260,7 +260,8 @@ nlohmann::json run_wcet(const WcetOptions& o) {
     grants.push_back({{"run", what},
                       {"mlock", run["mlock"]},
                       {"threads", run["threads"]},
-                      {"flush", run["flush"]}});
+                      {"flush", run["flush"]},
+                      {"rt_budget", run.value("rt_budget", "")}});
     if (!run["mlock"]["ok"].get<bool>())
       warn(what + ": memory NOT locked (" + run["mlock"]["detail"].get<std::string>() + ")");
     for (const auto& t : run["threads"]) {
