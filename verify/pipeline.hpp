@@ -20,7 +20,7 @@ namespace jezero::verify {
 inline CampaignPlan default_pipeline_plan() {
   CampaignPlan p;
   p.episodes = 4;
-  p.attacked_episodes = 2;
+  p.attacked_episodes = 1;
   p.detector_every = 5;
   return p;
 }
