@@ -311,6 +311,10 @@ void read_train(Section s, TrainParams& p) {
   p.estimator_lr = s.number("estimator_lr", 1e-12, 1.0);
   p.estimator_validation_fraction = s.number("estimator_validation_fraction", 0.01, 0.5);
   p.bc_updates = static_cast<int>(s.integer("bc_updates", 0, 100000000));
+  p.dagger_rounds = static_cast<int>(s.integer("dagger_rounds", 0, 1000));
+  p.dagger_episodes = static_cast<int>(s.integer("dagger_episodes", 1, 1000000));
+  p.dagger_expert_share = s.number("dagger_expert_share", 0.0, 1.0);
+  p.dagger_epochs = static_cast<int>(s.integer("dagger_epochs", 1, 100000));
   p.sac_env_steps = s.integers("sac_env_steps", 3, 3, 0, 100000000);
   p.sac_warmup_steps = static_cast<int>(s.integer("sac_warmup_steps", 0, 100000000));
   p.sac_updates_per_step = static_cast<int>(s.integer("sac_updates_per_step", 0, 1000));

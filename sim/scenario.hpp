@@ -129,7 +129,13 @@ struct TrainParams {
   int estimator_batch{};
   double estimator_lr{};                   // Adam
   double estimator_validation_fraction{};  // held out to report the estimator's error
-  int bc_updates{};                // behaviour-cloning steps of the actor head before SAC (0: off)
+  int bc_updates{};  // behaviour-cloning steps of the actor head before SAC (0: off)
+  // DAgger (Ross et al. 2011): rounds of flying the vision agent, labelling
+  // its own states with the baseline, retraining on everything seen so far.
+  int dagger_rounds{};             // 0: off
+  int dagger_episodes{};           // flights per round and agent
+  double dagger_expert_share{};    // beta: in round r each step is the expert's with beta^r
+  int dagger_epochs{};             // estimator passes over the aggregated data per round
   std::vector<int> sac_env_steps;  // per agent: environment steps of SAC
   int sac_warmup_steps{};          // steps before the first update
   int sac_updates_per_step{};
@@ -160,10 +166,10 @@ struct DetectorParams {
   double validation_fraction{};  // of the training flights, for early stopping
   double adadelta_rho{};
   double adadelta_eps{};
-  double max_train_minutes{};    // wall-time cap of each detector training
-  int recovery_hold_steps{};     // steps the executive holds its last trusted command
-  int experiment_episodes{};     // per eps in table6 (paper: 30)
-  int benign_episodes{};         // per benign perturbation in table6
+  double max_train_minutes{};  // wall-time cap of each detector training
+  int recovery_hold_steps{};   // steps the executive holds its last trusted command
+  int experiment_episodes{};   // per eps in table6 (paper: 30)
+  int benign_episodes{};       // per benign perturbation in table6
 };
 
 // The minimum-fuel reference trajectory (sim/fuel_optimal.hpp,

@@ -3,6 +3,7 @@
 # checkpoints; writes the model bundle.
 add_library(jezero_trainer
   agent_training.cpp
+  dagger.cpp
   attack_flight.cpp
   attack_gradient.cpp
   attack_tamper.cpp

@@ -4,14 +4,17 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 
 #include "common/atomic_file.hpp"
 #include "common/progress.hpp"
 #include "trainer/archive.hpp"
+#include "trainer/dagger.hpp"
 #include "trainer/estimator.hpp"
 #include "trainer/learning_curve.hpp"
 #include "trainer/replay.hpp"
@@ -160,6 +163,139 @@ double clone_demonstrator(Sac& sac, const ReplayBuffer& rb, const BandData& d,
   return loss;
 }
 
+void save_dense(const fs::path& path, const nn::Dense<float>& d) {
+  write_file_atomic(path, [&](std::ostream& o) {
+    ar::put_magic(o, "dense");
+    ar::put_mat(o, d.W);
+    ar::put_mat(o, d.b);
+  });
+}
+
+void load_dense(const fs::path& path, nn::Dense<float>& d) {
+  std::ifstream in(path, std::ios::binary);
+  ar::check_magic(in, "dense");
+  ar::get_mat(in, d.W);
+  ar::get_mat(in, d.b);
+}
+
+nlohmann::json estimator_json(const EstimatorReport& er, const sim::TrainParams& tp, int k) {
+  return {{"train_samples", er.train_samples},
+          {"validation_samples", er.validation_samples},
+          {"epochs", er.epochs},
+          {"train_mse", er.train_loss},
+          {"validation_mse", er.validation_loss},
+          {"validation_rmse_scaled", er.validation_rmse},
+          {"targets", "p/s_p (3), v/s_v (3), v*/s_v (3)"},
+          {"scales",
+           {{"s_p_m", tp.position_scale_m[static_cast<std::size_t>(k - 1)]},
+            {"s_v_mps", tp.velocity_scale_mps[static_cast<std::size_t>(k - 1)]}}},
+          {"seconds", er.seconds}};
+}
+
+// Flies agent k's mean policy from the camera over its band from `n` start
+// states; the states where it enters band k + 1 go to `handed`.
+std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<float>& actor, int n,
+                                        const std::function<void(int)>& reset,
+                                        std::vector<HandOver>& handed, const std::string& what) {
+  std::map<std::string, int> outcomes;
+  FrameActor run(env.scenario().camera.image_px);
+  Progress progress(fmt::format("agent {} flights, {} policy", k, what), n, "flights");
+  for (int e = 0; e < n; ++e) {
+    reset(e);
+    std::string outcome;
+    while (true) {
+      const sim::Observation& o = env.observation();
+      run.run(actor, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
+      const sim::StepResult& r =
+          env.step(Eigen::Vector3d(run.action()[0], run.action()[1], run.action()[2]));
+      if (r.outcome != sim::Outcome::kRunning) {
+        outcome = std::string(sim::to_string(r.outcome));
+        break;
+      }
+      if (r.agent != k) {
+        if (r.agent > k) handed.push_back({env.state(), env.v0_mps()});
+        outcome = r.agent > k ? "handed_over" : "climbed_out";
+        break;
+      }
+    }
+    ++outcomes[outcome];
+    progress.update(e + 1, nlohmann::json(outcomes).dump());
+  }
+  progress.finish(nlohmann::json(outcomes).dump());
+  return outcomes;
+}
+
+// The DAgger rounds of agent k (trainer/dagger.hpp), each checkpointed:
+// returns the demonstrations plus every labelled on-policy step. `reset`
+// starts episode e of a round.
+BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
+                    nn::Actor<float>& actor, nn::Dense<float>& head, Sac& sac,
+                    const BandData& demos, int bc_updates, nn::Rng& rng, nlohmann::json& report,
+                    const std::function<void(int, int)>& reset) {
+  const sim::TrainParams& tp = ctx.scenario.train;
+  const fs::path path = ctx.layout.dagger(k);
+  BandData data;
+  int round = 0;
+  if (fs::exists(path)) {
+    std::ifstream in(path, std::ios::binary);
+    ar::check_magic(in, "dagger");
+    round = ar::get<int>(in);
+    data = load_band(in);
+    load_actor(path.string() + ".actor", actor);
+    load_dense(path.string() + ".head", head);
+    sac.load(in);
+    ar::get_into(in, rng);
+    const auto rounds = ar::get_vec<char>(in);
+    report["dagger"] = nlohmann::json::parse(std::string(rounds.begin(), rounds.end()));
+    spdlog::info("agent {}: resuming DAgger after round {}", k, round);
+  } else {
+    data = demos;
+    report["dagger"] = nlohmann::json::array();
+  }
+  const sim::BaselineController expert(ctx.scenario, env.dynamics());
+  const int episodes =
+      std::max(1, static_cast<int>(tp.dagger_episodes * std::min(1.0, ctx.budget_scale * 4)));
+  while (round < tp.dagger_rounds) {
+    ++round;
+    const auto t0 = Clock::now();
+    const double bc = clone_expert(sac, features_of(actor.extractor, data.frames), data.steps,
+                                   bc_updates, ctx.sac.batch, rng);
+    const double beta = std::pow(tp.dagger_expert_share, round);
+    const OnPolicyFlights fl = fly_and_label(
+        env, k, actor, expert, beta, episodes, [&](int e) { reset(round, e); }, data, rng);
+    const EstimatorReport er =
+        pretrain_estimator(actor.extractor, head, data.frames, tp, tp.dagger_epochs, rng,
+                           fmt::format("agent {} estimator, DAgger round {}", k, round));
+    report["dagger"].push_back(
+        {{"round", round},
+         {"expert_share", beta},
+         {"behaviour_cloning_mse", bc},
+         {"episodes", episodes},
+         {"outcomes", fl.outcomes},
+         {"samples_added", fl.steps},
+         {"samples_total", data.frames.samples()},
+         {"estimator", estimator_json(er, tp, k)},
+         {"seconds", std::chrono::duration<double>(Clock::now() - t0).count()}});
+    spdlog::info(
+        "agent {}: DAgger round {} (beta {:.3f}): {} samples, estimator validation MSE "
+        "{:.4f}, flights {}",
+        k, round, beta, data.frames.samples(), er.validation_loss,
+        nlohmann::json(fl.outcomes).dump());
+    save_actor(path.string() + ".actor", actor);
+    save_dense(path.string() + ".head", head);
+    const std::string rounds = report["dagger"].dump();
+    write_file_atomic(path, [&](std::ostream& o) {
+      ar::put_magic(o, "dagger");
+      ar::put(o, round);
+      save_band(o, data);
+      sac.save(o);
+      ar::put(o, rng);
+      ar::put_vec(o, std::vector<char>(rounds.begin(), rounds.end()));
+    });
+  }
+  return data;
+}
+
 }  // namespace
 
 AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
@@ -185,29 +321,23 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     return res;
   }
 
-  // 1. The extractor as a state estimator.
+  // 1. The extractor as a state estimator; its linear head is kept for the
+  // DAgger rounds, which continue its training.
+  nn::Dense<float> head(ctx.arch.features(), kEstimatorTargets);
+  head.init(rng);
+  const fs::path head_path = L.estimator(k).string() + ".head";
   if (fs::exists(L.estimator(k))) {
     load_actor(L.estimator(k), actor);
+    load_dense(head_path, head);
     std::ifstream in(report_path);
     res.report = nlohmann::json::parse(in);
     spdlog::info("agent {}: estimator trained earlier, loaded", k);
   } else {
-    nn::Dense<float> head(ctx.arch.features(), kEstimatorTargets);
-    head.init(rng);
-    const EstimatorReport er = pretrain_estimator(actor.extractor, head, demos.frames, tp, rng,
-                                                  "agent " + std::to_string(k) + " estimator");
-    res.report["estimator"] = {
-        {"train_samples", er.train_samples},
-        {"validation_samples", er.validation_samples},
-        {"epochs", er.epochs},
-        {"train_mse", er.train_loss},
-        {"validation_mse", er.validation_loss},
-        {"validation_rmse_scaled", er.validation_rmse},
-        {"targets", "p/s_p (3), v/s_v (3), v*/s_v (3)"},
-        {"scales",
-         {{"s_p_m", tp.position_scale_m[static_cast<std::size_t>(k - 1)]},
-          {"s_v_mps", tp.velocity_scale_mps[static_cast<std::size_t>(k - 1)]}}},
-        {"seconds", er.seconds}};
+    const EstimatorReport er =
+        pretrain_estimator(actor.extractor, head, demos.frames, tp, tp.estimator_epochs, rng,
+                           "agent " + std::to_string(k) + " estimator");
+    res.report["estimator"] = estimator_json(er, tp, k);
+    save_dense(head_path, head);
     save_actor(L.estimator(k), actor);
     write_file_atomic(report_path, res.report.dump(2) + "\n");
   }
@@ -220,15 +350,24 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   const int px = sc.camera.image_px;
   const auto env_steps = static_cast<std::int64_t>(
       std::max(1.0, tp.sac_env_steps[static_cast<std::size_t>(k - 1)] * ctx.budget_scale));
-  const int capacity = static_cast<int>(std::min<std::int64_t>(
-      ctx.sac.replay_capacity, static_cast<std::int64_t>(demos.steps.size()) + env_steps + 16));
   FeatureEncoder enc(actor, px);
-  ReplayBuffer rb(capacity, 3 * px * px, ctx.arch.features(), kCriticStateDim);
   Sac sac(actor, ctx.arch, kCriticStateDim, ctx.sac,
           tp.seed * 7919ULL + static_cast<std::uint64_t>(k));
+  // Agent 1 starts from the scenario's initial ranges, agent k > 1 from a
+  // state agent k - 1 handed over (`pick` chooses which).
+  auto reset_at_start = [&](std::uint64_t stream, std::uint64_t index, std::size_t pick) {
+    if (k == 1 || start_states.empty()) {
+      env.reset(training_seed(tp.seed, stream + static_cast<std::uint64_t>(k), index));
+    } else {
+      const HandOver& h = start_states[pick % start_states.size()];
+      env.reset_to(h.state, h.v0_mps);
+    }
+  };
   std::int64_t step = 0, episodes = 0;
   LearningCurve curve;
   double earlier_s = 0.0;
+  ReplayBuffer rb(1, 3 * px * px, ctx.arch.features(), kCriticStateDim);
+  const fs::path pre_sac_path = L.sac(k).string() + ".cloned";
   if (fs::exists(L.sac(k))) {
     std::ifstream in(L.sac(k), std::ios::binary);
     ar::check_magic(in, "sac");
@@ -242,11 +381,20 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     curve = LearningCurve::load(in);
     spdlog::info("agent {}: resuming SAC at step {} of {}", k, step, env_steps);
   } else {
-    const auto ids = add_demonstrations(rb, demos, enc);
-    spdlog::info("agent {}: replay seeded with {} demonstrated steps", k, rb.size());
     const auto bc_updates = static_cast<int>(tp.bc_updates * std::min(1.0, ctx.budget_scale * 10));
-    const double bc = clone_demonstrator(sac, rb, demos, ids, bc_updates, ctx.sac.batch, rng);
+    const BandData data = run_dagger(
+        ctx, env, k, actor, head, sac, demos, bc_updates, rng, res.report, [&](int round, int e) {
+          reset_at_start(30 + 3 * static_cast<std::uint64_t>(round), static_cast<std::uint64_t>(e),
+                         static_cast<std::size_t>(rng.next()));
+        });
+    const int capacity = static_cast<int>(std::min<std::int64_t>(
+        ctx.sac.replay_capacity, static_cast<std::int64_t>(data.steps.size()) + env_steps + 16));
+    rb = ReplayBuffer(capacity, 3 * px * px, ctx.arch.features(), kCriticStateDim);
+    const auto ids = add_demonstrations(rb, data, enc);
+    spdlog::info("agent {}: replay seeded with {} demonstrated and labelled steps", k, rb.size());
+    const double bc = clone_demonstrator(sac, rb, data, ids, bc_updates, ctx.sac.batch, rng);
     res.report["behaviour_cloning"] = {{"updates", bc_updates}, {"final_mse", bc}};
+    save_actor(pre_sac_path, actor);
     spdlog::info("agent {}: behaviour cloning of the baseline, {} updates, action MSE {:.4f}", k,
                  bc_updates, bc);
   }
@@ -271,16 +419,6 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   std::int64_t cur = -1, prev = -1;
   double ep_return = 0;
   int ep_steps = 0;
-  // Agent 1 starts from the scenario's initial ranges, agent k > 1 from a
-  // state agent k - 1 handed over (`pick` chooses which).
-  auto reset_at_start = [&](std::uint64_t stream, std::uint64_t index, std::size_t pick) {
-    if (k == 1 || start_states.empty()) {
-      env.reset(training_seed(tp.seed, stream + static_cast<std::uint64_t>(k), index));
-    } else {
-      const HandOver& h = start_states[pick % start_states.size()];
-      env.reset_to(h.state, h.v0_mps);
-    }
-  };
   auto start_episode = [&] {
     reset_at_start(10, static_cast<std::uint64_t>(episodes), rng.next());
     // After a reset I_(t-1) = I_t: one frame, its own predecessor.
@@ -352,44 +490,41 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
                        {"episodes", episodes},
                        {"updates", sac.updates()},
                        {"batch", ctx.sac.batch},
-                       {"replay_capacity", capacity},
+                       {"replay_capacity", rb.capacity()},
                        {"last_100", curve.summary_json(100)},
                        {"seconds", earlier_s + progress.elapsed_s()}};
 
-  // 3. Hand-over states for agent k + 1: fly agent k's mean action.
-  if (k < 3) {
-    std::map<std::string, int> outcomes;
+  // 3. SAC is kept only where it helps: the cloned (pre-SAC) and the SAC
+  // policy fly the same training start states; the one that hands over (or,
+  // agent 3, lands) more often ships, and its hand-over states start agent
+  // k + 1.
+  {
+    nn::Actor<float> cloned(ctx.arch);
+    load_actor(pre_sac_path, cloned);
     const int n =
         std::max(1, static_cast<int>(tp.demo_episodes * std::min(1.0, ctx.budget_scale * 4)));
-    Progress handover("agent " + std::to_string(k) + " hand-over flights", n, "flights");
-    for (int e = 0; e < n; ++e) {
+    const auto reset = [&](int e) {
       reset_at_start(20, static_cast<std::uint64_t>(e), static_cast<std::size_t>(e));
-      std::string outcome;
-      while (true) {
-        const sim::Observation& o = env.observation();
-        const float* f = enc(o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
-        const sim::StepResult& r = env.step(sac.mean_action(f).cast<double>());
-        if (r.outcome != sim::Outcome::kRunning) {
-          outcome = std::string(sim::to_string(r.outcome));
-          break;
-        }
-        if (r.agent > k) {
-          res.next_start_states.push_back({env.state(), env.v0_mps()});
-          outcome = "handed_over";
-          break;
-        }
-        if (r.agent < k) {
-          outcome = "climbed_out";
-          break;
-        }
-      }
-      ++outcomes[outcome];
-      handover.update(e + 1, fmt::format("{} handed over", res.next_start_states.size()));
-    }
-    handover.finish(fmt::format("{} handed over", res.next_start_states.size()));
-    res.report["handover"] = {{"episodes", n}, {"outcomes", outcomes}};
-    spdlog::info("agent {}: handed over {} of {} flights", k, res.next_start_states.size(), n);
-    save_handovers(L.handover(k + 1), res.next_start_states);
+    };
+    std::vector<HandOver> h_sac, h_cloned;
+    const auto o_sac = band_flights(env, k, actor, n, reset, h_sac, "SAC");
+    const auto o_cloned = band_flights(env, k, cloned, n, reset, h_cloned, "cloned");
+    const std::string goal = k < 3 ? "handed_over" : "landed";
+    const auto count = [&](const std::map<std::string, int>& o) {
+      const auto it = o.find(goal);
+      return it == o.end() ? 0 : it->second;
+    };
+    const bool keep_sac = count(o_sac) >= count(o_cloned);
+    if (!keep_sac) actor = cloned;
+    res.next_start_states = keep_sac ? h_sac : h_cloned;
+    res.report["selection"] = {{"episodes", n},
+                               {"goal", goal},
+                               {"sac", o_sac},
+                               {"cloned", o_cloned},
+                               {"shipped", keep_sac ? "sac" : "cloned"}};
+    spdlog::info("agent {}: {} of {} flights {} with SAC, {} cloned: ships the {} policy", k,
+                 count(o_sac), n, goal, count(o_cloned), keep_sac ? "SAC" : "cloned");
+    if (k < 3) save_handovers(L.handover(k + 1), res.next_start_states);
   }
   Eigen::setNbThreads(eigen_threads);
   write_file_atomic(report_path, res.report.dump(2) + "\n");

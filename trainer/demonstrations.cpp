@@ -7,12 +7,36 @@
 #include "common/progress.hpp"
 #include "nn/rng.hpp"
 #include "sim/baseline_controller.hpp"
+#include "trainer/archive.hpp"
 
 namespace jezero::trainer {
 
 std::uint64_t training_seed(std::uint64_t run_seed, std::uint64_t stream, std::uint64_t index) {
   nn::Rng r(run_seed * 0x9E3779B97F4A7C15ULL ^ (stream << 40) ^ index);
   return r.next() | (std::uint64_t{1} << 63);
+}
+
+void save_band(std::ostream& o, const BandData& b) {
+  archive::put(o, b.frames.px);
+  archive::put(o, b.frames.targets);
+  archive::put_vec(o, b.frames.frames);
+  archive::put_vec(o, b.frames.current);
+  archive::put_vec(o, b.frames.previous);
+  archive::put_vec(o, b.frames.target);
+  archive::put_vec(o, b.steps);
+}
+
+BandData load_band(std::istream& in) {
+  BandData b;
+  const int px = archive::get<int>(in);
+  const int targets = archive::get<int>(in);
+  b.frames = FrameSet(px, targets);
+  b.frames.frames = archive::get_vec<std::uint8_t>(in);
+  b.frames.current = archive::get_vec<std::int32_t>(in);
+  b.frames.previous = archive::get_vec<std::int32_t>(in);
+  b.frames.target = archive::get_vec<float>(in);
+  b.steps = archive::get_vec<DemoStep>(in);
+  return b;
 }
 
 std::vector<BandData> collect_demonstrations(sim::LandingEnv& env, int episodes, double noise,

@@ -3,7 +3,9 @@
 // estimators' data sets, the demonstrations that seed each agent's replay
 // buffer, and the states at which each band is entered (the hand-overs).
 #include <cstdint>
+#include <istream>
 #include <memory>
+#include <ostream>
 #include <vector>
 
 #include "sim/landing_env.hpp"
@@ -33,6 +35,11 @@ struct BandData {
   std::vector<DemoStep> steps;    // in flight order
   std::vector<HandOver> entries;  // where flights entered the band
 };
+
+// A band's frames, samples and steps (not its entries) in the trainer's
+// archive format (trainer/archive.hpp).
+void save_band(std::ostream& o, const BandData& b);
+BandData load_band(std::istream& in);
 
 // Flies `episodes` episodes (seeds derived from `seed`) with the baseline
 // plus AR(1) noise of std `noise` on the normalised action; returns one

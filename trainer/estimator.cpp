@@ -22,8 +22,8 @@ void shuffle(std::vector<int>& v, nn::Rng& rng) {
 }  // namespace
 
 EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<float>& head,
-                                   const FrameSet& data, const sim::TrainParams& p, nn::Rng& rng,
-                                   const std::string& what) {
+                                   const FrameSet& data, const sim::TrainParams& p, int epochs,
+                                   nn::Rng& rng, const std::string& what) {
   EstimatorReport rep;
   std::vector<int> order(static_cast<std::size_t>(data.samples()));
   std::iota(order.begin(), order.end(), 0);
@@ -45,7 +45,7 @@ EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<fl
   nn::Mat<float> ft, fp, y, pred, dpred, dfeat;
   const int B = p.estimator_batch;
   const std::int64_t batches_per_epoch = (static_cast<std::int64_t>(train.size()) + B - 1) / B;
-  Progress progress(what, batches_per_epoch * p.estimator_epochs, "batches");
+  Progress progress(what, batches_per_epoch * epochs, "batches");
 
   auto evaluate = [&](const std::vector<int>& idx, std::array<double, kEstimatorTargets>* rmse) {
     std::array<double, kEstimatorTargets> se{};
@@ -71,7 +71,7 @@ EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<fl
   };
 
   std::int64_t done = 0;
-  for (int epoch = 0; epoch < p.estimator_epochs; ++epoch) {
+  for (int epoch = 0; epoch < epochs; ++epoch) {
     shuffle(train, rng);
     double loss_sum = 0;
     for (std::size_t at = 0; at < train.size(); at += static_cast<std::size_t>(B)) {
@@ -90,7 +90,7 @@ EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<fl
       head.backward(features, dpred, &dfeat);
       extractor.backward(pass, dfeat, nullptr, nullptr);
       adam.step();
-      progress.update(++done, fmt::format("epoch {}/{}", epoch + 1, p.estimator_epochs));
+      progress.update(++done, fmt::format("epoch {}/{}", epoch + 1, epochs));
     }
     rep.train_loss = loss_sum / static_cast<double>(train.size());
     rep.epochs = epoch + 1;

@@ -24,9 +24,10 @@ struct EstimatorReport {
 };
 
 // Trains `extractor` and `head` (features -> kEstimatorTargets) with Adam on
-// MSE; `what` names the run in the progress lines.
+// MSE for `epochs` passes, from their current weights (so a DAgger round
+// continues where the last stopped); `what` names the run in the progress lines.
 EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<float>& head,
-                                   const FrameSet& data, const sim::TrainParams& p, nn::Rng& rng,
-                                   const std::string& what);
+                                   const FrameSet& data, const sim::TrainParams& p, int epochs,
+                                   nn::Rng& rng, const std::string& what);
 
 }  // namespace jezero::trainer

@@ -12,6 +12,9 @@ struct RunLayout {
   std::filesystem::path estimator(int k) const {
     return checkpoints() / ("agent" + std::to_string(k) + "_estimator.bin");
   }
+  std::filesystem::path dagger(int k) const {  // the last finished DAgger round
+    return checkpoints() / ("agent" + std::to_string(k) + "_dagger.bin");
+  }
   std::filesystem::path sac(int k) const {
     return checkpoints() / ("agent" + std::to_string(k) + "_sac.bin");
   }

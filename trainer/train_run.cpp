@@ -24,15 +24,7 @@ namespace {
 void save_demos(const fs::path& path, const std::vector<BandData>& bands) {
   write_file_atomic(path, [&](std::ostream& o) {
     ar::put_magic(o, "demonstrations");
-    for (const BandData& b : bands) {
-      ar::put(o, b.frames.px);
-      ar::put(o, b.frames.targets);
-      ar::put_vec(o, b.frames.frames);
-      ar::put_vec(o, b.frames.current);
-      ar::put_vec(o, b.frames.previous);
-      ar::put_vec(o, b.frames.target);
-      ar::put_vec(o, b.steps);
-    }
+    for (const BandData& b : bands) save_band(o, b);
   });
   for (std::size_t k = 0; k < bands.size(); ++k) {
     save_handovers(path.string() + ".entries" + std::to_string(k + 1), bands[k].entries);
@@ -44,16 +36,8 @@ std::vector<BandData> load_demos(const fs::path& path) {
   ar::check_magic(in, "demonstrations");
   std::vector<BandData> bands(3);
   for (std::size_t k = 0; k < bands.size(); ++k) {
-    BandData& b = bands[k];
-    const int px = ar::get<int>(in);
-    const int targets = ar::get<int>(in);
-    b.frames = FrameSet(px, targets);
-    b.frames.frames = ar::get_vec<std::uint8_t>(in);
-    b.frames.current = ar::get_vec<std::int32_t>(in);
-    b.frames.previous = ar::get_vec<std::int32_t>(in);
-    b.frames.target = ar::get_vec<float>(in);
-    b.steps = ar::get_vec<DemoStep>(in);
-    b.entries = load_handovers(path.string() + ".entries" + std::to_string(k + 1));
+    bands[k] = load_band(in);
+    bands[k].entries = load_handovers(path.string() + ".entries" + std::to_string(k + 1));
   }
   return bands;
 }
