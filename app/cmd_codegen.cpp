@@ -9,18 +9,14 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <filesystem>
-#include <memory>
 #include <string>
 
 #include "app/commands.hpp"
 #include "codegen/codegen.hpp"
 #include "common/input_error.hpp"
-#include "common/progress.hpp"
 #include "nn/bundle.hpp"
-#include "sim/baseline_controller.hpp"
-#include "sim/landing_env.hpp"
 #include "sim/scenario.hpp"
-#include "sim/terrain.hpp"
+#include "verify/sim_calibration.hpp"
 
 namespace jezero::app {
 namespace {
@@ -37,53 +33,17 @@ struct CodegenOptions {
   bool check = false;  // compare with --out instead of writing it
 };
 
-std::vector<std::uint8_t> bytes_of(const cv::Mat& m) {
-  if (!m.isContinuous() || m.type() != CV_8UC3) throw std::runtime_error("camera frame layout");
-  return {m.data, m.data + m.total() * m.elemSize()};
-}
-
-// Frames every few steps over `episodes` baseline descents, spread so that
-// every agent's band is seen.
-std::vector<codegen::FramePair> sim_frames(const CodegenOptions& o) {
-  const sim::Scenario scenario = sim::load_scenario(o.scenario);
-  auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(scenario));
-  sim::LandingEnv env(scenario, terrain);
-  const sim::BaselineController baseline(scenario, env.dynamics());
-  std::vector<std::vector<codegen::FramePair>> per_episode;
-  Progress progress("calibration", o.episodes, "episodes");
-  for (int e = 0; e < o.episodes; ++e) {
-    std::vector<codegen::FramePair> ep;
-    env.reset(o.seed + static_cast<std::uint64_t>(e));
-    while (!env.done()) {
-      ep.push_back(
-          {bytes_of(env.observation().current), bytes_of(env.observation().previous), 0.0});
-      env.step(baseline.action(env.state(), env.v0_mps()));
-    }
-    per_episode.push_back(std::move(ep));
-    progress.update(e + 1);
-  }
-  progress.finish();
-  std::size_t total = 0;
-  for (const auto& ep : per_episode) total += ep.size();
-  std::vector<codegen::FramePair> out;
-  const std::size_t stride = std::max<std::size_t>(1, total / static_cast<std::size_t>(o.frames));
-  std::size_t i = 0;
-  for (auto& ep : per_episode)
-    for (auto& f : ep)
-      if (i++ % stride == 0 && out.size() < static_cast<std::size_t>(o.frames))
-        out.push_back(std::move(f));
-  return out;
-}
-
 void run_codegen(const CodegenOptions& o) {
   const nn::Bundle b = nn::read_bundle(o.bundle);
   codegen::Calibration cal;
   if (o.calibration == "sim") {
-    cal = codegen::with_attack_standin(
-        sim_frames(o),
-        fmt::format("simulator, scenario {}, {} baseline episodes from seed {}", o.scenario,
-                    o.episodes, o.seed),
-        o.seed);
+    // One calibration procedure for codegen, verify and pipeline, so the code
+    // verify checks is the code codegen writes.
+    verify::CalibrationSettings cs;
+    cs.frames = o.frames;
+    cs.episodes = o.episodes;
+    cs.seed = o.seed;
+    cal = verify::sim_calibration(sim::load_scenario(o.scenario), o.scenario, cs);
   } else if (o.calibration == "synthetic") {
     cal = codegen::synthetic_calibration(b.arch.image_px, o.frames, o.seed);
   } else {

@@ -88,7 +88,7 @@ class GncTask {
 class MonitorTask {
  public:
   explicit MonitorTask(Links& links) : links_(links) {}
-  // One monitor period: when the GNC task has handed over new features,
+  // One monitor period: when the GNC task has handed over fresh features,
   // explain and judge them and hand the decision back (true); otherwise
   // nothing to do (false, counted as idle).
   bool activate();

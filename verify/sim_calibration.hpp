@@ -2,9 +2,8 @@
 // The calibration frames `jezero codegen --calibration sim` uses (the
 // baseline controller flies descents; frames are taken evenly from them,
 // plus their stand-in attacked copies), so that `jezero verify` and
-// `jezero pipeline` generate the same code as `jezero codegen` with its
-// default options. The same procedure as app/cmd_codegen.cpp (which keeps
-// its own copy in the app layer; codegen/ may not use sim/).
+// `jezero pipeline` generate the same code as `jezero codegen` (which calls
+// this; codegen/ itself may not use sim/).
 #include <cstdint>
 #include <string>
 
