@@ -73,6 +73,9 @@ EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
          {"touchdown_error_m", a.touchdown_error_m()},
          {"touchdown_speed_mps", a.touchdown_speed_mps()},
          {"fuel_kg", a.fuel_used_kg()},
+         {"flight_time_s", a.samples.empty() ? 0.0 : a.samples.back().t_s},
+         {"end_altitude_m", a.final_state.p_m.z()},
+         {"end_agent", a.samples.empty() ? 1 : a.samples.back().agent},
          {"baseline_fuel_kg", b.fuel_used_kg()},
          {"optimum_fuel_kg", std::isnan(o) ? nlohmann::json() : nlohmann::json(o)}});
   }
@@ -118,6 +121,16 @@ EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
 
   std::filesystem::create_directories(out_dir);
   write_file_atomic(out_dir / "summary.json", res.summary.dump(2) + "\n");
+  // The step logs of the agents' failed flights (the first kFailureLogs), so
+  // that a failure can be read without flying it again.
+  constexpr int kFailureLogs = 20;
+  int logged = 0;
+  for (const auto& a : flown) {
+    if (a.success() || logged == kFailureLogs) continue;
+    std::filesystem::create_directories(out_dir / "failed");
+    sim::write_flight_csv(out_dir / "failed" / fmt::format("episode_{}.csv", a.seed), a, sc.sha256);
+    ++logged;
+  }
   sim::write_flight_plots(out_dir / "fig9_agents.png", flown);
   sim::write_flight_plots(out_dir / "fig9_baseline.png", reference);
   spdlog::info("evaluation: agents {:.2f}% landed, baseline {:.2f}%",

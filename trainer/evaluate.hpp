@@ -23,7 +23,8 @@ struct EvaluationResult {
 };
 
 // Flies episodes first_seed .. first_seed + episodes - 1; writes summary.json,
-// fig9_agents.png and fig9_baseline.png into out_dir.
+// fig9_agents.png, fig9_baseline.png and the step logs of the agents' first
+// 20 failed flights (failed/episode_SEED.csv) into out_dir.
 EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
                                  const std::vector<nn::Actor<float>>& actors,
                                  std::uint64_t first_seed, int episodes,
