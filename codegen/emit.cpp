@@ -81,6 +81,18 @@ std::string array(const std::string& type, const std::string& name, const std::v
 
 const char* acc_type(bool acc64) { return acc64 ? "int64_t" : "int32_t"; }
 
+// The accumulator template arguments of a primitive: int32_t, int64_t, or
+// int64_t with its int32 block (target/fixed.hpp AccPlan).
+std::string acc_args(bool acc64, int block) {
+  return acc64 && block > 0 ? fmt::format("int64_t, {}", block) : acc_type(acc64);
+}
+
+// How the report and the array comments name an accumulation.
+std::string acc_blocks(bool acc64, int block, const char* unit) {
+  if (!acc64) return "";
+  return block > 0 ? fmt::format(" in int32 blocks of {} {}", block, unit) : " per product";
+}
+
 std::string act_of(QAct a) {
   switch (a) {
     case QAct::LeakyRelu:
@@ -94,11 +106,14 @@ std::string act_of(QAct a) {
 
 // Weights and bias arrays of one layer; returns their ROM bytes.
 std::int64_t layer_arrays(std::string& s, const std::string& prefix, const QLayer& l) {
-  s += fmt::format("// {}: {} {}x{}{}, w Q{}, acc {} Q{} (|acc| <= {:.0f}), out Q{}, {}\n", l.name,
-                   l.kind == QLayer::Kind::Conv ? "conv3x3" : "dense", l.out, l.in,
-                   l.kind == QLayer::Kind::Conv ? fmt::format(" on {}x{}", l.px, l.px) : "",
-                   l.w_frac, acc_type(l.acc64), l.acc_frac(), l.acc_bound, l.out_frac,
-                   qact_name(l.act));
+  const bool conv = l.kind == QLayer::Kind::Conv;
+  s += fmt::format(
+      "// {}: {} {}x{}{}, w Q{}, acc {} Q{}{} (|acc| <= {:.0f}, partial sums in [{}, {}]), out "
+      "Q{}, {}\n",
+      l.name, conv ? "conv3x3" : "dense", l.out, l.in,
+      conv ? fmt::format(" on {}x{}", l.px, l.px) : "", l.w_frac, acc_type(l.acc64), l.acc_frac(),
+      acc_blocks(l.acc64, l.block, conv ? "channels" : "inputs"), l.acc_bound, l.acc_lo, l.acc_hi,
+      l.out_frac, qact_name(l.act));
   s += array("int16_t", prefix + "W", l.w);
   s += array(acc_type(l.acc64), prefix + "B", l.b, l.acc64);
   return static_cast<std::int64_t>(l.w.size() * 2 + l.b.size() * (l.acc64 ? 8 : 4));
@@ -113,7 +128,7 @@ std::string head_call(const QLayer& l, const QShapLayer& sl, const std::string& 
                       const std::string& z) {
   std::string s =
       fmt::format("  target::dense_trace<{}, {}, {}>({}, {}W, {}B, {}, {}, {}, {}, {});\n", l.in,
-                  l.out, acc_type(l.acc64), in, p, p, l.shift(),
+                  l.out, acc_args(l.acc64, l.block), in, p, p, l.shift(),
                   is_table(l.act) ? "Act::None" : act_of(l.act), l.acc_frac() - sl.wide_frac, y, z);
   if (l.act == QAct::Tanh)
     s += fmt::format("  target::apply_table<{}>(kTanhTable, {}, {});\n", l.out, y, post);
@@ -249,7 +264,7 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
           "  target::conv3x3<{}, {}, {}, {}, {}, {}, {}>({}, {}Conv{}W, {}Conv{}B, {}, "
           "{}, {});\n",
           c.in, c.out, c.px, c.px, l == 0 ? "true" : "false", l == 0 ? "uint8_t" : "int16_t",
-          acc_type(c.acc64), in, P, l, P, l, c.shift(), act_of(c.act), outp);
+          acc_args(c.acc64, c.block), in, P, l, P, l, c.shift(), act_of(c.act), outp);
       in = outp;
     }
   }
@@ -260,7 +275,8 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
     const std::string outp =
         last ? "features" : fmt::format("arena + {}", g.offset.at("ext" + std::to_string(l)));
     s += fmt::format("  target::dense<{}, {}, {}>({}, {}Ext{}W, {}Ext{}B, {}, {}, {});\n", d.in,
-                     d.out, acc_type(d.acc64), in, P, l, P, l, d.shift(), act_of(d.act), outp);
+                     d.out, acc_args(d.acc64, d.block), in, P, l, P, l, d.shift(), act_of(d.act),
+                     outp);
     in = outp;
   }
   s += "}\n\n";
@@ -309,7 +325,7 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
       s += fmt::format("    target::scale_columns<{}, {}>(buf[{}], r);\n", A, d.out, cur);
     s += fmt::format(
         "    target::backprop_dense<{}, {}, {}, {}>(buf[{}], {}Head{}W, {}, buf[{}]);\n", A, d.out,
-        d.in, acc_type(sl.acc64), cur, P, L, g_frac + d.w_frac - sl.m_frac, 1 - cur);
+        d.in, acc_args(sl.acc64, sl.block), cur, P, L, g_frac + d.w_frac - sl.m_frac, 1 - cur);
     cur = 1 - cur;
     g_frac = sl.m_frac;
   }
@@ -327,15 +343,29 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
   return s;
 }
 
+std::string lstm_args(const QDetector& d) {
+  return d.acc64 && (d.block_x > 0 || d.block_h > 0)
+             ? fmt::format("int64_t, {}, {}", d.block_x, d.block_h)
+             : acc_type(d.acc64);
+}
+
+std::string lstm_blocks(const QDetector& d) {
+  if (!d.acc64) return "";
+  return fmt::format(
+      " (W x {}, R h {})",
+      d.block_x > 0 ? fmt::format("in int32 blocks of {}", d.block_x) : "per product",
+      d.block_h > 0 ? fmt::format("in int32 blocks of {}", d.block_h) : "per product");
+}
+
 std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& rom) {
   const QDetector& d = q.detector;
   std::string s = banner(q, "The LSTM attack detector over the 3 x F SHAP matrix.");
   s += "#include \"jezero_internal.hpp\"\n\n" + abi_assert() +
        "\nnamespace jezero::generated {\n\nnamespace {\n\n";
   s += fmt::format(
-      "// LSTM: x Q{}, W Q{}, R Q{}, acc {} Q{} (|acc| <= {:.0f}), gates Q12 -> Q15, c Q12, h "
-      "Q15\n",
-      d.x_frac, d.w_frac, d.r_frac, acc_type(d.acc64), d.acc_frac(), d.acc_bound);
+      "// LSTM: x Q{}, W Q{}, R Q{}, acc {} Q{}{} (|acc| <= {:.0f}), gates Q12 -> Q15, c Q12, "
+      "h Q15\n",
+      d.x_frac, d.w_frac, d.r_frac, acc_type(d.acc64), d.acc_frac(), lstm_blocks(d), d.acc_bound);
   s += array("int16_t", "kDetW", d.w);
   s += array("int16_t", "kDetR", d.r);
   s += array(acc_type(d.acc64), "kDetB", d.b, d.acc64);
@@ -362,9 +392,9 @@ std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& ro
       "  return target::table_lookup(kSigmoidTable, d1[0]);\n"
       "}}\n\n}}  // namespace jezero::generated\n",
       m.offset.at("h"), m.offset.at("c"), m.offset.at("gates"), m.offset.at("d0"),
-      m.offset.at("d1"), d.hidden, d.hidden, d.features, d.hidden, acc_type(d.acc64), d.features,
-      d.shift(), d0.in, d0.out, acc_type(d0.acc64), d0.shift(), d1.in, d1.out, acc_type(d1.acc64),
-      d1.shift());
+      m.offset.at("d1"), d.hidden, d.hidden, d.features, d.hidden, lstm_args(d), d.features,
+      d.shift(), d0.in, d0.out, acc_args(d0.acc64, d0.block), d0.shift(), d1.in, d1.out,
+      acc_args(d1.acc64, d1.block), d1.shift());
   return s;
 }
 

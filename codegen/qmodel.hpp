@@ -37,8 +37,16 @@ struct QLayer {
   int in = 0, out = 0;  // dense: widths; conv: channels
   int px = 0;           // conv: square input/output size in px
   int in_frac = 0, w_frac = 0, out_frac = 0;
-  bool acc64 = false;           // int64 accumulator (the range analysis demands it)
-  double acc_bound = 0.0;       // proved max |accumulator| (+ rounding), in LSBs
+  bool acc64 = false;      // int64 accumulator (the range analysis demands it)
+  double acc_bound = 0.0;  // proved max |accumulator| (+ rounding), in LSBs
+  // Sign-aware proof (exact integers, from the input tensor's [lo, hi] in
+  // LSBs): every partial sum of the accumulator lies in [acc_lo, acc_hi].
+  // acc64 is false when that range fits int32.
+  std::int64_t acc_lo = 0, acc_hi = 0;
+  // With acc64: int32 partial sums over blocks of `block` inputs (conv:
+  // input channels, 9 taps each) widened into the int64 accumulator, proved
+  // to fit int32 block by block; 0 = int64 for every product.
+  int block = 0;
   std::vector<std::int16_t> w;  // conv [out][in][3][3], dense [out][in]
   std::vector<std::int64_t> b;  // out, at Q(in_frac + w_frac)
   QAct act = QAct::None;
@@ -54,6 +62,7 @@ struct QShapLayer {
   int m_frac = 0;          // format of the multipliers M_l w.r.t. this layer's input
   bool acc64 = false;      // accumulator of M_l = G W
   double acc_bound = 0.0;  // LSBs
+  int block = 0;           // with acc64: int32 blocks of this many k (as QLayer::block)
   // The pre-activation kept wide for the rescale rule: int32 at Q(wide_frac).
   int wide_frac = 0;
   std::vector<std::int32_t> bg_wide;  // background [N][out] wide pre-activations (activated layers)
@@ -81,6 +90,7 @@ struct QDetector {
   int x_frac = 0, w_frac = 0, r_frac = 0;  // acc frac = x_frac + w_frac = 15 + r_frac
   bool acc64 = false;
   double acc_bound = 0.0;
+  int block_x = 0, block_h = 0;        // with acc64: int32 blocks of W x and R h (as QLayer::block)
   std::vector<std::int16_t> w;         // [4H][F], gates i, o, f, c
   std::vector<std::int16_t> r;         // [4H][H]
   std::vector<std::int64_t> b;         // 4H at Q(acc frac)

@@ -14,6 +14,11 @@ namespace jezero::codegen {
 namespace {
 
 constexpr double kTwo31 = 2147483648.0;
+
+// A tensor's proved range in LSBs (lo <= 0 <= hi).
+struct Range {
+  std::int64_t lo = 0, hi = 0;
+};
 constexpr double kTwo62 = 4611686018427387904.0;
 
 std::int16_t q16(double v, int frac) {
@@ -54,33 +59,125 @@ QLayer make_layer(QLayer::Kind kind, const std::string& name, int in, int out, i
   return l;
 }
 
-// Proves the accumulator of `l` (inputs at most xmax_q LSBs in magnitude)
-// and picks int32 or int64. Returns the interval bound of the real output.
+constexpr std::int64_t kInt32Min = -2147483648LL, kInt32Max = 2147483647LL;
+
+bool fits_int32(std::int64_t lo, std::int64_t hi) { return lo >= kInt32Min && hi <= kInt32Max; }
+
+// The smallest and largest contribution w x of one weight over the input
+// range [r.lo, r.hi] (r.lo <= 0 <= r.hi, so every partial sum of such terms
+// lies between the sums of the smallest and of the largest).
+std::int64_t term_lo(std::int64_t w, Range r) { return std::min(w * r.lo, w * r.hi); }
+std::int64_t term_hi(std::int64_t w, Range r) { return std::max(w * r.lo, w * r.hi); }
+
+// The largest block among `candidates` (descending) such that in every row
+// every block of that many consecutive units (the last one may be shorter)
+// sums to an int32 whatever the partial sum: contrib(row, unit) gives the
+// unit's smallest and largest contribution. 0 when even one unit does not fit.
+template <class F>
+int largest_block(int rows, int units, const std::vector<int>& candidates, F contrib) {
+  const auto n = static_cast<std::size_t>(units) + 1;
+  std::vector<std::int64_t> plo(static_cast<std::size_t>(rows) * n, 0), phi(plo.size(), 0);
+  for (int r = 0; r < rows; ++r)
+    for (int u = 0; u < units; ++u) {
+      const auto [lo, hi] = contrib(r, u);
+      const std::size_t i = static_cast<std::size_t>(r) * n + static_cast<std::size_t>(u);
+      plo[i + 1] = plo[i] + lo;
+      phi[i + 1] = phi[i] + hi;
+    }
+  for (int b : candidates) {
+    bool ok = true;
+    for (int r = 0; r < rows && ok; ++r)
+      for (int u0 = 0; u0 < units && ok; u0 += b) {
+        const std::size_t i0 = static_cast<std::size_t>(r) * n + static_cast<std::size_t>(u0);
+        const std::size_t i1 =
+            static_cast<std::size_t>(r) * n + static_cast<std::size_t>(std::min(units, u0 + b));
+        ok = fits_int32(plo[i1] - plo[i0], phi[i1] - phi[i0]);
+      }
+    if (ok) return b;
+  }
+  return 0;
+}
+
+// Block candidates over n units: all of them, then (contiguous inputs, so
+// vectorisable lengths first) multiples of 8 down to 8, then 4, 2, 1; conv
+// blocks (input channels) take every count.
+std::vector<int> block_candidates(int n, bool every_count) {
+  std::vector<int> c = {n};
+  if (every_count) {
+    for (int b = n - 1; b >= 1; --b) c.push_back(b);
+    return c;
+  }
+  for (int b = (n - 1) / 8 * 8; b >= 8; b -= 8) c.push_back(b);
+  for (int b : {4, 2, 1})
+    if (b < n) c.push_back(b);
+  return c;
+}
+
+// Proves the accumulator of `l` (inputs at most xmax_q LSBs in magnitude,
+// and in `in` exactly) and picks int32, int32 blocks into int64, or int64.
+// Returns the interval bound of the real output; *out gets the output's
+// range in LSBs (of the table output, Q15, for tanh / sigmoid).
 double prove(QLayer& l, double xmax_q, double in_max_real, const std::vector<double>& w_real,
-             const std::vector<double>& b_real) {
+             const std::vector<double>& b_real, Range in, Range* out) {
   if (l.shift() > 38) throw std::runtime_error("range analysis: shift of " + l.name + " above 38");
   const int per_out = static_cast<int>(l.w.size()) / l.out;
   const double half = l.shift() > 0 ? std::ldexp(1.0, l.shift() - 1) : 0.0;
   double bound = 0.0, real = 0.0;
+  l.acc_lo = 0;
+  l.acc_hi = 0;
   for (int o = 0; o < l.out; ++o) {
     double s = 0.0, r = 0.0;
+    std::int64_t lo = l.b[static_cast<std::size_t>(o)], hi = lo;
     for (int i = 0; i < per_out; ++i) {
-      s += std::abs(static_cast<double>(l.w[static_cast<std::size_t>(o * per_out + i)]));
+      const std::int64_t w = l.w[static_cast<std::size_t>(o * per_out + i)];
+      s += std::abs(static_cast<double>(w));
       r += std::abs(w_real[static_cast<std::size_t>(o * per_out + i)]);
+      lo += term_lo(w, in);
+      hi += term_hi(w, in);
     }
     bound = std::max(
         bound, s * xmax_q + std::abs(static_cast<double>(l.b[static_cast<std::size_t>(o)])) + half);
     real = std::max(real, r * in_max_real + std::abs(b_real[static_cast<std::size_t>(o)]));
+    l.acc_lo = std::min(l.acc_lo, lo);
+    l.acc_hi = std::max(l.acc_hi, hi);
   }
   l.acc_bound = bound;
   if (bound >= kTwo62)
     throw std::runtime_error("range analysis: accumulator of " + l.name +
                              " may exceed 2^62 even in int64");
-  l.acc64 = bound >= kTwo31;
+  const double exact_max =
+      std::max(std::abs(static_cast<double>(l.acc_lo)), static_cast<double>(l.acc_hi));
   // LeakyReLU multiplies the accumulator by its Q24 slope before rounding.
-  if (l.act == QAct::LeakyRelu && bound * static_cast<double>(target::kLeakySlopeQ24) >= kTwo62)
+  if (l.act == QAct::LeakyRelu &&
+      std::max(bound, exact_max) * static_cast<double>(target::kLeakySlopeQ24) >= kTwo62)
     throw std::runtime_error("range analysis: accumulator of " + l.name +
                              " times the LeakyReLU slope may exceed 2^62");
+  l.acc64 = !fits_int32(l.acc_lo, l.acc_hi);
+  l.block = 0;
+  if (l.acc64) {
+    const bool conv = l.kind == QLayer::Kind::Conv;
+    const int unit = conv ? 9 : 1, units = per_out / unit;
+    l.block = largest_block(l.out, units, block_candidates(units, conv), [&](int o, int u) {
+      std::int64_t lo = 0, hi = 0;
+      for (int t = 0; t < unit; ++t) {
+        const std::int64_t w = l.w[static_cast<std::size_t>(o * per_out + u * unit + t)];
+        lo += term_lo(w, in);
+        hi += term_hi(w, in);
+      }
+      return std::pair{lo, hi};
+    });
+  }
+  if (out) {
+    const bool table = l.act == QAct::Tanh || l.act == QAct::Sigmoid;
+    // The layer output is monotone in the accumulator: its range is the
+    // output of the accumulator's range.
+    const auto act = l.act == QAct::LeakyRelu ? target::Act::LeakyRelu
+                     : l.act == QAct::Relu    ? target::Act::Relu
+                                              : target::Act::None;
+    *out = table ? Range{-32768, 32767}
+                 : Range{std::min<std::int64_t>(0, target::requant_act(act, l.acc_lo, l.shift())),
+                         std::max<std::int64_t>(0, target::requant_act(act, l.acc_hi, l.shift()))};
+  }
   return real;
 }
 
@@ -197,15 +294,17 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       feats.push_back(t.features());
     }
     // Layers, formats, proofs. Frames are uint8 (0..255 LSBs, real 0..1).
+    const double headroom = std::ldexp(1.0, opt.headroom_bits);
     int in_frac = 0;
     double xmax_q = 255.0, in_real = 1.0;
+    Range range{0, 255};  // LSBs of the layer's input, exactly
     for (std::size_t l = 0; l < fa.conv.size(); ++l) {
       const FConv& c = fa.conv[l];
       const double scale = l == 0 ? 1.0 / 255.0 : 1.0;
       QLayer ql = make_layer(QLayer::Kind::Conv, "conv" + std::to_string(l), c.cin, c.cout, c.px,
-                             c.w, c.b, QAct::LeakyRelu, in_frac, conv_max[l], scale);
+                             c.w, c.b, QAct::LeakyRelu, in_frac, conv_max[l] * headroom, scale);
       // Real inputs are in [0, 1] for conv0 (bytes / 255), as the weights are scaled.
-      const double interval = prove(ql, xmax_q, in_real, c.w, c.b);
+      const double interval = prove(ql, xmax_q, in_real, c.w, c.b, range, &range);
       a.tensors.push_back(
           info(ql.name, 2 * c.cout * c.px * c.px, ql.out_frac, conv_max[l], interval));
       in_real = std::min(interval, format_max(ql.out_frac));
@@ -216,8 +315,8 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     for (std::size_t l = 0; l < fa.extractor.size(); ++l) {
       const FDense& d = fa.extractor[l];
       QLayer ql = make_layer(QLayer::Kind::Dense, "extractor" + std::to_string(l), d.in, d.out, 0,
-                             d.w, d.b, d.act, in_frac, ext_max[l]);
-      const double interval = prove(ql, xmax_q, in_real, d.w, d.b);
+                             d.w, d.b, d.act, in_frac, ext_max[l] * headroom);
+      const double interval = prove(ql, xmax_q, in_real, d.w, d.b, range, &range);
       a.tensors.push_back(info(ql.name, d.out, ql.out_frac, ext_max[l], interval));
       in_real = std::min(interval, format_max(ql.out_frac));
       in_frac = ql.out_frac;
@@ -228,8 +327,8 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     for (std::size_t l = 0; l < fa.head.size(); ++l) {
       const FDense& d = fa.head[l];
       QLayer ql = make_layer(QLayer::Kind::Dense, "head" + std::to_string(l), d.in, d.out, 0, d.w,
-                             d.b, d.act, in_frac, head_max[l]);
-      const double interval = prove(ql, xmax_q, in_real, d.w, d.b);
+                             d.b, d.act, in_frac, head_max[l] * headroom);
+      const double interval = prove(ql, xmax_q, in_real, d.w, d.b, range, &range);
       a.tensors.push_back(info(ql.name, d.out, ql.out_frac, head_max[l], interval));
       const bool table = d.act == QAct::Tanh || d.act == QAct::Sigmoid;
       in_real = table ? 1.0 : std::min(interval, format_max(ql.out_frac));
@@ -296,6 +395,15 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       s.acc_bound = bound + (shift > 0 ? std::ldexp(1.0, shift - 1) : 0.0);
       if (s.acc_bound >= kTwo62) throw std::runtime_error("range analysis: SHAP multipliers");
       s.acc64 = s.acc_bound >= kTwo31;
+      // Blocks of k (rows of W): column i's terms G[a][k] W[k][i], G int16.
+      s.block = s.acc64 ? largest_block(ql.in, ql.out, block_candidates(ql.out, false),
+                                        [&](int i, int kk) {
+                                          const std::int64_t w =
+                                              ql.w[static_cast<std::size_t>(kk * ql.in + i)];
+                                          const Range g{-32768, 32767};
+                                          return std::pair{term_lo(w, g), term_hi(w, g)};
+                                        })
+                        : 0;
       a.tensors.push_back(info("shap.M" + std::to_string(l), q.actions * ql.in, s.m_frac, m_max[l],
                                std::numeric_limits<double>::quiet_NaN()));
       g_frac = s.m_frac;
@@ -348,6 +456,22 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     d.acc_bound = bound + std::ldexp(1.0, d.shift() - 1);
     if (d.acc_bound >= kTwo62) throw std::runtime_error("range analysis: detector LSTM");
     d.acc64 = d.acc_bound >= kTwo31;
+    // Blocks of W x (x: SHAP, int16) and of R h (h: Q15).
+    const Range full{-32768, 32767};
+    d.block_x = d.acc64 ? largest_block(4 * H, F, block_candidates(F, false),
+                                        [&](int g, int i) {
+                                          const std::int64_t w =
+                                              d.w[static_cast<std::size_t>(g * F + i)];
+                                          return std::pair{term_lo(w, full), term_hi(w, full)};
+                                        })
+                        : 0;
+    d.block_h = d.acc64 ? largest_block(4 * H, H, block_candidates(H, false),
+                                        [&](int g, int j) {
+                                          const std::int64_t w =
+                                              d.r[static_cast<std::size_t>(g * H + j)];
+                                          return std::pair{term_lo(w, full), term_hi(w, full)};
+                                        })
+                        : 0;
   }
   double d1_max = 0.0;
   std::vector<double> d1;
@@ -357,7 +481,8 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
   }
   d.head.push_back(make_layer(QLayer::Kind::Dense, "detector.dense0", fd.head[0].in, fd.head[0].out,
                               0, fd.head[0].w, fd.head[0].b, QAct::Relu, 15, d1_max));
-  double interval = prove(d.head[0], 32767.0, 1.0, fd.head[0].w, fd.head[0].b);
+  Range range{-32768, 32767};  // h, Q15
+  double interval = prove(d.head[0], 32767.0, 1.0, fd.head[0].w, fd.head[0].b, range, &range);
   d.tensors.push_back(
       info("detector.gates", 4 * d.hidden, 12, std::numeric_limits<double>::quiet_NaN(), 8.0));
   d.tensors.push_back(
@@ -371,7 +496,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
                               0, fd.head[1].w, fd.head[1].b, QAct::Sigmoid, d.head[0].out_frac,
                               0.0));
   interval = prove(d.head[1], std::min(32768.0, std::ceil(std::ldexp(in1, d.head[0].out_frac))),
-                   in1, fd.head[1].w, fd.head[1].b);
+                   in1, fd.head[1].w, fd.head[1].b, range, nullptr);
   d.tensors.push_back(
       info("detector.dense1", 1, 12, std::numeric_limits<double>::quiet_NaN(), interval));
   d.threshold_q15 = q16(b.detector_threshold, 15);

@@ -93,14 +93,24 @@ void tensor_table(std::string& s, const std::vector<TensorInfo>& ts) {
                      t.saturated, t.samples);
 }
 
+// The chosen accumulation: int32, int64 with int32 blocks, or int64 per product.
+std::string accumulation(bool acc64, int block, const char* unit) {
+  if (!acc64) return "int32";
+  return block > 0 ? fmt::format("int64, int32 blocks of {} {}", block, unit) : "int64 per product";
+}
+
 void layer_table(std::string& s, const std::vector<QLayer>& ls) {
-  s += "| layer | kind | in x out | act | w format | accumulator | proved max acc (LSB) | shift |\n"
-       "|---|---|---|---|---|---|---|---|\n";
-  for (const QLayer& l : ls)
-    s += fmt::format("| {} | {} | {} x {} | {} | Q{} | {} Q{} | {:.4g} | {} |\n", l.name,
-                     l.kind == QLayer::Kind::Conv ? "conv3x3" : "dense", l.in, l.out,
-                     qact_name(l.act), l.w_frac, l.acc64 ? "int64" : "int32", l.acc_frac(),
-                     l.acc_bound, l.shift());
+  s += "| layer | kind | in x out | act | w format | accumulator | proved max acc (LSB) | partial "
+       "sums (LSB) | shift |\n"
+       "|---|---|---|---|---|---|---|---|---|\n";
+  for (const QLayer& l : ls) {
+    const bool conv = l.kind == QLayer::Kind::Conv;
+    s += fmt::format("| {} | {} | {} x {} | {} | Q{} | {} Q{} | {:.4g} | [{:.4g}, {:.4g}] | {} |\n",
+                     l.name, conv ? "conv3x3" : "dense", l.in, l.out, qact_name(l.act), l.w_frac,
+                     accumulation(l.acc64, l.block, conv ? "channels" : "inputs"), l.acc_frac(),
+                     l.acc_bound, static_cast<double>(l.acc_lo), static_cast<double>(l.acc_hi),
+                     l.shift());
+  }
 }
 
 }  // namespace
@@ -183,15 +193,19 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
          "|\n|---|---|---|---|\n";
     for (std::size_t l = 0; l < a.shap.size(); ++l)
       s += fmt::format("| head{} | Q{} | {} | {:.4g} |\n", l, a.shap[l].m_frac,
-                       a.shap[l].acc64 ? "int64" : "int32", a.shap[l].acc_bound);
+                       accumulation(a.shap[l].acc64, a.shap[l].block, "rows"), a.shap[l].acc_bound);
     s += "\n";
   }
   s += fmt::format(
       "### SHAP and detector\n\nSHAP values Q{} (mean over the background in int64, Q16 weights). "
-      "LSTM: x Q{}, W Q{}, R Q{}, accumulator {} Q{} (proved max {:.4g} LSB); gates Q12 -> "
+      "LSTM: x Q{}, W Q{}, R Q{}, accumulator {} Q{} (proved max {:.4g} LSB{}); gates Q12 -> "
       "tables -> Q15, cell Q12 (|c| <= 3 after 3 steps), h Q15. Threshold {} (Q15).\n\n",
       q.shap_frac, d.x_frac, d.w_frac, d.r_frac, d.acc64 ? "int64" : "int32", d.acc_frac(),
-      d.acc_bound, d.threshold_q15);
+      d.acc_bound,
+      d.acc64 ? fmt::format("; W x {}, R h {}", accumulation(true, d.block_x, "inputs"),
+                            accumulation(true, d.block_h, "inputs"))
+              : "",
+      d.threshold_q15);
   layer_table(s, d.head);
   s += "\n";
   std::vector<TensorInfo> ts{q.shap_info};

@@ -9,6 +9,7 @@
 // int32 or, where the generator's range analysis says so, int64. The one
 // rounding mode is round half up (towards +infinity): (v + 2^(s-1)) >> s.
 #include <cstdint>
+#include <type_traits>
 
 namespace jezero::target {
 
@@ -99,57 +100,130 @@ void apply_table(const int16_t* table, const int16_t* x, int16_t* y) {
   for (int i = 0; i < N; ++i) y[i] = table_lookup(table, x[i]);
 }
 
+// Accumulation (docs/integer-spec.md, "Accumulators"): Acc = int32_t sums
+// everything in int32 (the generator proved the whole sum fits); Acc =
+// int64_t with Block = 0 sums every product in int64; Acc = int64_t with
+// Block = k > 0 sums blocks of k inputs (conv: k input channels, 9k taps)
+// in int32, each block then added to the int64 accumulator (the generator
+// proved every block's sum fits int32). Integer sums that never overflow are
+// exact in any order and width, so all three give the same accumulator.
+template <class Acc, int Block>
+struct AccPlan {
+  static constexpr bool kBlocked = sizeof(Acc) == 8 && Block > 0;
+  using Part = typename std::conditional<kBlocked, int32_t, Acc>::type;
+};
+
+// sum_i x[i] w[i] over N inputs, in Part (int32 or int64).
+template <int N, class Part>
+constexpr Part dot_part(const int16_t* __restrict x, const int16_t* __restrict w) {
+  Part s = 0;
+  for (int i = 0; i < N; ++i) s += static_cast<Part>(x[i]) * static_cast<Part>(w[i]);
+  return s;
+}
+
+// bias + sum_i x[i] w[i], accumulated as AccPlan<Acc, Block> says.
+template <int N, class Acc, int Block>
+constexpr int64_t dot_acc(const int16_t* __restrict x, const int16_t* __restrict w, Acc bias) {
+  if constexpr (AccPlan<Acc, Block>::kBlocked) {
+    int64_t acc = bias;
+    constexpr int kFull = N / Block, kTail = N % Block;
+    for (int k = 0; k < kFull; ++k) acc += dot_part<Block, int32_t>(x + k * Block, w + k * Block);
+    if constexpr (kTail > 0) acc += dot_part<kTail, int32_t>(x + kFull * Block, w + kFull * Block);
+    return acc;
+  } else {
+    return static_cast<int64_t>(bias + dot_part<N, Acc>(x, w));
+  }
+}
+
 // 3x3 convolution, stride 1, zero padding 1, weights [Cout][Cin][3][3] at
 // Q(wf), bias at the accumulator's format Q(in_frac + wf), result
 // requant_act(act, acc, shift). Input is CHW (int16), or HWC
 // interleaved when HWC (the camera's uint8 bytes); output is CHW.
-template <int Cin, int Cout, int H, int W, bool HWC, class In, class Acc>
-void conv3x3(const In* x, const int16_t* w, const Acc* b, int shift, Act act, int16_t* y) {
-  for (int co = 0; co < Cout; ++co) {
-    for (int oy = 0; oy < H; ++oy) {
-      for (int ox = 0; ox < W; ++ox) {
-        Acc acc = b[co];
-        for (int ci = 0; ci < Cin; ++ci) {
-          for (int ky = 0; ky < 3; ++ky) {
-            const int iy = oy + ky - 1;
-            if (iy < 0 || iy >= H) continue;  // geometry, not data
-            for (int kx = 0; kx < 3; ++kx) {
-              const int ix = ox + kx - 1;
-              if (ix < 0 || ix >= W) continue;
-              const int xi = HWC ? (iy * W + ix) * Cin + ci : (ci * H + iy) * W + ix;
-              acc += static_cast<Acc>(x[xi]) *
-                     static_cast<Acc>(w[((co * Cin + ci) * 3 + ky) * 3 + kx]);
-            }
+// Accumulation: AccPlan (Block in input channels).
+//
+// Speed: one output row at a time; each input channel's three rows are
+// copied once into zero-padded rows (the padding is data, so the tap loop
+// has no test), and every output channel accumulates its nine taps over the
+// whole row, a fixed-length loop over contiguous int16 that compilers
+// vectorise (int16 x int16 -> int32). Stack: Cout x W accumulators.
+template <int Cin, int Cout, int H, int W, bool HWC, class In, class Acc, int Block = 0>
+void conv3x3(const In* __restrict x, const int16_t* __restrict w, const Acc* __restrict b,
+             int shift, Act act, int16_t* __restrict y) {
+  using Plan = AccPlan<Acc, Block>;
+  using Part = typename Plan::Part;
+  constexpr int kBlock = Plan::kBlocked ? Block : Cin;
+  constexpr int P = W + 2;
+  constexpr auto kRows = static_cast<unsigned>(Cout), kCols = static_cast<unsigned>(W);
+  for (int oy = 0; oy < H; ++oy) {
+    Acc acc[kRows][kCols];
+    Part part[kRows][kCols];
+    for (int co = 0; co < Cout; ++co)
+      for (int ox = 0; ox < W; ++ox) acc[co][ox] = b[co];
+    for (int c0 = 0; c0 < Cin; c0 += kBlock) {
+      if constexpr (Plan::kBlocked)
+        for (int co = 0; co < Cout; ++co)
+          for (int ox = 0; ox < W; ++ox) part[co][ox] = 0;
+      const int c1 = c0 + kBlock < Cin ? c0 + kBlock : Cin;
+      for (int ci = c0; ci < c1; ++ci) {
+        int16_t rows[3][static_cast<unsigned>(P)];
+        for (int ky = 0; ky < 3; ++ky) {
+          const int iy = oy + ky - 1;
+          rows[ky][0] = 0;
+          rows[ky][P - 1] = 0;
+          if (iy >= 0 && iy < H) {  // geometry, not data
+            for (int ix = 0; ix < W; ++ix)
+              rows[ky][ix + 1] =
+                  static_cast<int16_t>(x[HWC ? (iy * W + ix) * Cin + ci : (ci * H + iy) * W + ix]);
+          } else {
+            for (int ix = 0; ix < W; ++ix) rows[ky][ix + 1] = 0;
           }
         }
-        y[(co * H + oy) * W + ox] = requant_act(act, static_cast<int64_t>(acc), shift);
+        for (int co = 0; co < Cout; ++co) {
+          const int16_t* k = w + (co * Cin + ci) * 9;
+          const Part k0 = k[0], k1 = k[1], k2 = k[2], k3 = k[3], k4 = k[4], k5 = k[5], k6 = k[6],
+                     k7 = k[7], k8 = k[8];
+          Part* a;
+          if constexpr (Plan::kBlocked)
+            a = part[co];
+          else
+            a = acc[co];
+          const int16_t* r0 = rows[0];
+          const int16_t* r1 = rows[1];
+          const int16_t* r2 = rows[2];
+          for (int ox = 0; ox < W; ++ox)
+            a[ox] += k0 * r0[ox] + k1 * r0[ox + 1] + k2 * r0[ox + 2] + k3 * r1[ox] +
+                     k4 * r1[ox + 1] + k5 * r1[ox + 2] + k6 * r2[ox] + k7 * r2[ox + 1] +
+                     k8 * r2[ox + 2];
+        }
       }
+      if constexpr (Plan::kBlocked)
+        for (int co = 0; co < Cout; ++co)
+          for (int ox = 0; ox < W; ++ox) acc[co][ox] += part[co][ox];
     }
+    for (int co = 0; co < Cout; ++co)
+      for (int ox = 0; ox < W; ++ox)
+        y[(co * H + oy) * W + ox] = requant_act(act, static_cast<int64_t>(acc[co][ox]), shift);
   }
 }
 
 // y = requant_act(act, W x + b, shift); W is [Out][In] row-major.
-template <int In, int Out, class Acc>
-void dense(const int16_t* x, const int16_t* w, const Acc* b, int shift, Act act, int16_t* y) {
-  for (int o = 0; o < Out; ++o) {
-    Acc acc = b[o];
-    const int16_t* row = w + o * In;
-    for (int i = 0; i < In; ++i) acc += static_cast<Acc>(x[i]) * static_cast<Acc>(row[i]);
-    y[o] = requant_act(act, static_cast<int64_t>(acc), shift);
-  }
+// Accumulation: AccPlan (Block in inputs).
+template <int In, int Out, class Acc, int Block = 0>
+void dense(const int16_t* __restrict x, const int16_t* __restrict w, const Acc* __restrict b,
+           int shift, Act act, int16_t* __restrict y) {
+  for (int o = 0; o < Out; ++o)
+    y[o] = requant_act(act, dot_acc<In, Acc, Block>(x, w + o * In, b[o]), shift);
 }
 
 // The same, also keeping the pre-activation wide for DeepSHAP's rescale:
 // z[o] = sat32(round(acc, wide_shift)), at Q(acc frac - wide_shift).
-template <int In, int Out, class Acc>
-void dense_trace(const int16_t* x, const int16_t* w, const Acc* b, int shift, Act act,
-                 int wide_shift, int16_t* y, int32_t* z) {
+template <int In, int Out, class Acc, int Block = 0>
+void dense_trace(const int16_t* __restrict x, const int16_t* __restrict w, const Acc* __restrict b,
+                 int shift, Act act, int wide_shift, int16_t* __restrict y, int32_t* __restrict z) {
   for (int o = 0; o < Out; ++o) {
-    Acc acc = b[o];
-    const int16_t* row = w + o * In;
-    for (int i = 0; i < In; ++i) acc += static_cast<Acc>(x[i]) * static_cast<Acc>(row[i]);
-    y[o] = requant_act(act, static_cast<int64_t>(acc), shift);
-    z[o] = sat32(rshift_round(static_cast<int64_t>(acc), wide_shift));
+    const int64_t acc = dot_acc<In, Acc, Block>(x, w + o * In, b[o]);
+    y[o] = requant_act(act, acc, shift);
+    z[o] = sat32(rshift_round(acc, wide_shift));
   }
 }
 
@@ -159,15 +233,16 @@ void dense_trace(const int16_t* x, const int16_t* w, const Acc* b, int shift, Ac
 // Q(acc_frac); gate pre-activation = requant(acc, acc_frac - 12) (Q12),
 // gates = table (Q15); c = sat16(round(f c / 2^15) + round(i g / 2^18)),
 // h = sat16(round(o tanh(c) / 2^15)). gates: 4H int16 of scratch.
-template <int I, int H, class Acc>
+// Accumulation: AccPlan, W x in blocks of BlockX inputs and R h in blocks
+// of BlockH (the total is proved to fit Acc).
+template <int I, int H, class Acc, int BlockX = 0, int BlockH = 0>
 void lstm_step(const int16_t* x, const int16_t* wx, const int16_t* rh, const Acc* b, int shift,
                const int16_t* sigmoid, const int16_t* tanh, int16_t* h, int16_t* c,
                int16_t* gates) {
   for (int g = 0; g < 4 * H; ++g) {
-    Acc acc = b[g];
-    for (int i = 0; i < I; ++i) acc += static_cast<Acc>(x[i]) * static_cast<Acc>(wx[g * I + i]);
-    for (int j = 0; j < H; ++j) acc += static_cast<Acc>(h[j]) * static_cast<Acc>(rh[g * H + j]);
-    const int16_t pre = requant(static_cast<int64_t>(acc), shift);
+    const int64_t acc = dot_acc<I, Acc, BlockX>(x, wx + g * I, b[g]) +
+                        dot_acc<H, Acc, BlockH>(h, rh + g * H, Acc{0});
+    const int16_t pre = requant(acc, shift);
     gates[g] = table_lookup(g >= 3 * H ? tanh : sigmoid, pre);  // gate kind is geometry
   }
   for (int j = 0; j < H; ++j) {
@@ -249,16 +324,37 @@ void scale_columns(int16_t* m, const int16_t* r) {
 }
 
 // Mout[a][i] = requant(sum_k G[a][k] W[k][i], shift): the multipliers moved
-// through a dense layer W [K][In].
-template <int A, int K, int In, class Acc>
-void backprop_dense(const int16_t* g, const int16_t* w, int shift, int16_t* mout) {
+// through a dense layer W [K][In]. Accumulation: AccPlan (Block in k). Row
+// k of W is added to all In sums at once (contiguous, vectorisable).
+template <int A, int K, int In, class Acc, int Block = 0>
+void backprop_dense(const int16_t* __restrict g, const int16_t* __restrict w, int shift,
+                    int16_t* __restrict mout) {
+  using Plan = AccPlan<Acc, Block>;
+  using Part = typename Plan::Part;
+  constexpr int kBlock = Plan::kBlocked ? Block : K;
+  constexpr auto kIn = static_cast<unsigned>(In);
   for (int a = 0; a < A; ++a) {
-    for (int i = 0; i < In; ++i) {
-      Acc acc = 0;
-      for (int k = 0; k < K; ++k)
-        acc += static_cast<Acc>(g[a * K + k]) * static_cast<Acc>(w[k * In + i]);
-      mout[a * In + i] = requant(static_cast<int64_t>(acc), shift);
+    Acc acc[kIn];
+    Part part[kIn];
+    for (int i = 0; i < In; ++i) acc[i] = 0;
+    for (int k0 = 0; k0 < K; k0 += kBlock) {
+      if constexpr (Plan::kBlocked)
+        for (int i = 0; i < In; ++i) part[i] = 0;
+      const int k1 = k0 + kBlock < K ? k0 + kBlock : K;
+      for (int k = k0; k < k1; ++k) {
+        const Part gk = g[a * K + k];
+        const int16_t* row = w + k * In;
+        Part* s;
+        if constexpr (Plan::kBlocked)
+          s = part;
+        else
+          s = acc;
+        for (int i = 0; i < In; ++i) s[i] += gk * row[i];
+      }
+      if constexpr (Plan::kBlocked)
+        for (int i = 0; i < In; ++i) acc[i] += part[i];
     }
+    for (int i = 0; i < In; ++i) mout[a * In + i] = requant(static_cast<int64_t>(acc[i]), shift);
   }
 }
 

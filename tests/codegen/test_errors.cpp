@@ -4,9 +4,11 @@
 // analysis holds (every accumulator proved, nothing saturated in the convs).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "codegen/reference.hpp"
+#include "target/fixed.hpp"
 #include "tests/codegen/fixture.hpp"
 
 namespace jezero::codegen {
@@ -56,9 +58,66 @@ TEST(Errors, AccumulatorsProved) {
   for (const QAgent& a : q.agents)
     for (const auto* ls : {&a.conv, &a.extractor, &a.head})
       for (const QLayer& l : *ls) {
-        EXPECT_LT(l.acc_bound, l.acc64 ? 4.6e18 : 2147483648.0) << l.name;
+        EXPECT_LT(l.acc_bound, 4.6e18) << l.name;
         EXPECT_GE(l.shift(), 0) << l.name;
+        // int32 only where the exact sign-aware range fits.
+        EXPECT_LE(l.acc_lo, 0) << l.name;
+        EXPECT_GE(l.acc_hi, 0) << l.name;
+        if (!l.acc64) {
+          EXPECT_GE(l.acc_lo, -2147483648LL) << l.name;
+          EXPECT_LE(l.acc_hi, 2147483647LL) << l.name;
+          EXPECT_EQ(l.block, 0) << l.name;
+        }
       }
+}
+
+// Every int32 block the generator chose holds its partial sums: recomputed
+// here from the weights and the input range the layer sees (conv0: bytes;
+// the others: the previous layer's output range, its accumulator range
+// through the activation).
+TEST(Errors, Int32BlocksProved) {
+  const QFlight& q = testing::tiny().quantised.q;
+  int blocked = 0;
+  for (const QAgent& a : q.agents) {
+    std::int64_t lo = 0, hi = 255;
+    std::vector<const QLayer*> chain;
+    for (const auto* ls : {&a.conv, &a.extractor, &a.head})
+      for (const QLayer& l : *ls) chain.push_back(&l);
+    for (const QLayer* l : chain) {
+      const int per_out = static_cast<int>(l->w.size()) / l->out;
+      const int unit = l->kind == QLayer::Kind::Conv ? 9 : 1;
+      for (int o = 0; o < l->out; ++o) {  // the accumulator range itself
+        std::int64_t rl = l->b[static_cast<std::size_t>(o)], rh = rl;
+        for (int i = 0; i < per_out; ++i) {
+          const std::int64_t w = l->w[static_cast<std::size_t>(o * per_out + i)];
+          rl += std::min(w * lo, w * hi);
+          rh += std::max(w * lo, w * hi);
+        }
+        ASSERT_GE(rl, l->acc_lo) << l->name << " row " << o;
+        ASSERT_LE(rh, l->acc_hi) << l->name << " row " << o;
+      }
+      if (l->acc64 && l->block > 0) {
+        ++blocked;
+        for (int o = 0; o < l->out; ++o)
+          for (int u0 = 0; u0 < per_out; u0 += l->block * unit) {
+            std::int64_t bl = 0, bh = 0;
+            for (int i = u0; i < std::min(per_out, u0 + l->block * unit); ++i) {
+              const std::int64_t w = l->w[static_cast<std::size_t>(o * per_out + i)];
+              bl += std::min(w * lo, w * hi);
+              bh += std::max(w * lo, w * hi);
+            }
+            ASSERT_GE(bl, -2147483648LL) << l->name << " row " << o << " block at " << u0;
+            ASSERT_LE(bh, 2147483647LL) << l->name << " row " << o << " block at " << u0;
+          }
+      }
+      const auto act = l->act == QAct::LeakyRelu ? target::Act::LeakyRelu
+                       : l->act == QAct::Relu    ? target::Act::Relu
+                                                 : target::Act::None;
+      lo = std::min<std::int64_t>(0, target::requant_act(act, l->acc_lo, l->shift()));
+      hi = std::max<std::int64_t>(0, target::requant_act(act, l->acc_hi, l->shift()));
+    }
+  }
+  EXPECT_GT(blocked, 0);  // the fixture has layers that need int64 with int32 blocks
 }
 
 }  // namespace

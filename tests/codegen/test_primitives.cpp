@@ -3,7 +3,10 @@
 // where the domain is int16 (every rounding tie included).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <cstdlib>
+#include <vector>
 
 #include "codegen/quantise.hpp"
 #include "codegen/reference.hpp"
@@ -184,6 +187,165 @@ TEST(Primitives, DenseByHand) {
   t::dense<2, 2, std::int32_t>(x, w, b, 1, t::Act::None, y);
   EXPECT_EQ(y[0], 26);
   EXPECT_EQ(y[1], 55);
+}
+
+// Naive int64 3x3 conv (zero padding 1, CHW), the definition the fast
+// kernels must match.
+template <int Cin, int Cout, int H, int W>
+std::vector<std::int16_t> conv_naive(const std::int16_t* x, const std::int16_t* w,
+                                     const std::int64_t* b, int shift, t::Act act) {
+  std::vector<std::int16_t> y(static_cast<std::size_t>(Cout * H * W));
+  for (int co = 0; co < Cout; ++co)
+    for (int oy = 0; oy < H; ++oy)
+      for (int ox = 0; ox < W; ++ox) {
+        std::int64_t acc = b[co];
+        for (int ci = 0; ci < Cin; ++ci)
+          for (int ky = 0; ky < 3; ++ky)
+            for (int kx = 0; kx < 3; ++kx) {
+              const int iy = oy + ky - 1, ix = ox + kx - 1;
+              if (iy < 0 || iy >= H || ix < 0 || ix >= W) continue;
+              acc +=
+                  std::int64_t{x[(ci * H + iy) * W + ix]} * w[((co * Cin + ci) * 3 + ky) * 3 + kx];
+            }
+        y[static_cast<std::size_t>((co * H + oy) * W + ox)] = t::requant_act(act, acc, shift);
+      }
+  return y;
+}
+
+TEST(Primitives, ConvByHandWithPadding) {
+  // One channel 3x3 of ones, all-ones kernel, bias 0: corners see 4 taps,
+  // edges 6, the centre 9.
+  const std::int16_t x[9] = {1, 1, 1, 1, 1, 1, 1, 1, 1}, w[9] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
+  const std::int32_t b[1] = {0};
+  std::int16_t y[9];
+  t::conv3x3<1, 1, 3, 3, false, std::int16_t, std::int32_t>(x, w, b, 0, t::Act::None, y);
+  const std::int16_t expect[9] = {4, 6, 4, 6, 9, 6, 4, 6, 4};
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(y[i], expect[i]) << i;
+  // HWC uint8 input, two channels: channel 1 is 2 everywhere, kernel of
+  // channel 1 is 1 at the centre only: y = 2 + the 4/6/9 above.
+  const std::uint8_t hwc[18] = {1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2};
+  const std::int16_t w2[18] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0};
+  t::conv3x3<2, 1, 3, 3, true, std::uint8_t, std::int32_t>(hwc, w2, b, 0, t::Act::None, y);
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(y[i], expect[i] + 2) << i;
+}
+
+// The three accumulations (int32; int64 per product; int32 blocks added to
+// int64) give the naive int64 result whenever the blocks fit int32: extreme
+// inputs (-32768 / 32767) and random ones, weights small enough that one
+// input channel's nine taps fit int32 (9 * 7000 * 32768 < 2^31), the whole
+// sum (8 channels) not.
+TEST(Primitives, ConvAccumulationsAgree) {
+  constexpr int Cin = 8, Cout = 3, H = 5, W = 16;
+  std::uint64_t state = 12345;
+  auto next = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<std::int64_t>(state >> 33);
+  };
+  std::vector<std::int16_t> x(Cin * H * W), w(Cout * Cin * 9);
+  std::vector<std::int64_t> b64(Cout);
+  for (int trial = 0; trial < 50; ++trial) {
+    for (auto& v : w) v = static_cast<std::int16_t>(next() % 14001 - 7000);
+    for (auto& v : x)
+      v = trial < 10 ? static_cast<std::int16_t>(next() % 2 ? 32767 : -32768)
+                     : static_cast<std::int16_t>(next() % 65536 - 32768);
+    if (trial % 5 == 0)  // every weight at the bound, inputs of its sign: the block's maximum
+      for (int i = 0; i < Cout * Cin * 9; ++i) w[static_cast<std::size_t>(i)] = 7000;
+    for (auto& v : b64) v = next() % 2000001 - 1000000;
+    for (const t::Act act : {t::Act::None, t::Act::LeakyRelu, t::Act::Relu}) {
+      const int shift = 16;
+      const auto expect = conv_naive<Cin, Cout, H, W>(x.data(), w.data(), b64.data(), shift, act);
+      std::vector<std::int16_t> y(expect.size());
+      t::conv3x3<Cin, Cout, H, W, false, std::int16_t, std::int64_t>(x.data(), w.data(), b64.data(),
+                                                                     shift, act, y.data());
+      ASSERT_EQ(y, expect) << "int64, trial " << trial;
+      t::conv3x3<Cin, Cout, H, W, false, std::int16_t, std::int64_t, 1>(
+          x.data(), w.data(), b64.data(), shift, act, y.data());
+      ASSERT_EQ(y, expect) << "blocks of 1, trial " << trial;
+      t::conv3x3<Cin, Cout, H, W, false, std::int16_t, std::int64_t, 3>(  // 3, 3, 2: a tail
+          x.data(), w.data(), b64.data(), shift, act, y.data());
+      // Blocks of 3 channels can exceed int32 at these weights: checked only when they fit.
+      std::int64_t worst = 0;
+      for (int co = 0; co < Cout; ++co)
+        for (int c0 = 0; c0 < Cin; c0 += 3) {
+          std::int64_t s = 0;
+          for (int i = c0 * 9; i < std::min(Cin, c0 + 3) * 9; ++i)
+            s += std::abs(w[static_cast<std::size_t>(co * Cin * 9 + i)]) * 32768LL;
+          worst = std::max(worst, s);
+        }
+      if (worst < (1LL << 31)) {
+        ASSERT_EQ(y, expect) << "blocks of 3, trial " << trial;
+      }
+    }
+  }
+  // Small weights: the whole sum fits int32.
+  std::vector<std::int32_t> b32(Cout);
+  for (int trial = 0; trial < 20; ++trial) {
+    for (auto& v : w) v = static_cast<std::int16_t>(next() % 201 - 100);
+    for (auto& v : x) v = static_cast<std::int16_t>(next() % 65536 - 32768);
+    for (int co = 0; co < Cout; ++co)
+      b32[static_cast<std::size_t>(co)] =
+          static_cast<std::int32_t>(b64[static_cast<std::size_t>(co)] = next() % 2000001 - 1000000);
+    const auto expect =
+        conv_naive<Cin, Cout, H, W>(x.data(), w.data(), b64.data(), 9, t::Act::LeakyRelu);
+    std::vector<std::int16_t> y(expect.size());
+    t::conv3x3<Cin, Cout, H, W, false, std::int16_t, std::int32_t>(x.data(), w.data(), b32.data(),
+                                                                   9, t::Act::LeakyRelu, y.data());
+    ASSERT_EQ(y, expect) << "int32, trial " << trial;
+  }
+}
+
+TEST(Primitives, DenseAndBackpropAccumulationsAgree) {
+  constexpr int In = 70, Out = 5, A = 3;  // 70 = 4 blocks of 16 + a tail of 6
+  std::uint64_t state = 777;
+  auto next = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<std::int64_t>(state >> 33);
+  };
+  std::vector<std::int16_t> x(In), w(Out * In), g(A * Out);
+  std::vector<std::int64_t> b(Out);
+  for (int trial = 0; trial < 200; ++trial) {
+    // |w| <= 4095: 16 products of at most 4095 * 32768 fit int32.
+    for (auto& v : w) v = static_cast<std::int16_t>(next() % 8191 - 4095);
+    for (auto& v : x)
+      v = trial < 20 ? static_cast<std::int16_t>(next() % 2 ? 32767 : -32768)
+                     : static_cast<std::int16_t>(next() % 65536 - 32768);
+    for (auto& v : g) v = static_cast<std::int16_t>(next() % 65536 - 32768);
+    for (auto& v : b) v = next() % 2000001 - 1000000;
+    std::int16_t expect[Out], y[Out];
+    std::int32_t zexpect[Out], z[Out];
+    for (int o = 0; o < Out; ++o) {
+      std::int64_t acc = b[static_cast<std::size_t>(o)];
+      for (int i = 0; i < In; ++i)
+        acc +=
+            std::int64_t{x[static_cast<std::size_t>(i)]} * w[static_cast<std::size_t>(o * In + i)];
+      expect[o] = t::requant_act(t::Act::LeakyRelu, acc, 18);
+      zexpect[o] = t::sat32(t::rshift_round(acc, 20));
+    }
+    t::dense<In, Out, std::int64_t>(x.data(), w.data(), b.data(), 18, t::Act::LeakyRelu, y);
+    for (int o = 0; o < Out; ++o) ASSERT_EQ(y[o], expect[o]) << trial;
+    t::dense<In, Out, std::int64_t, 16>(x.data(), w.data(), b.data(), 18, t::Act::LeakyRelu, y);
+    for (int o = 0; o < Out; ++o) ASSERT_EQ(y[o], expect[o]) << trial;
+    t::dense_trace<In, Out, std::int64_t, 16>(x.data(), w.data(), b.data(), 18, t::Act::LeakyRelu,
+                                              20, y, z);
+    for (int o = 0; o < Out; ++o) {
+      ASSERT_EQ(y[o], expect[o]) << trial;
+      ASSERT_EQ(z[o], zexpect[o]) << trial;
+    }
+    // M = G W: G [A][Out], W [Out][In]; blocks of 2 rows (2 * 32768 * 4095 < 2^31).
+    std::int16_t mexpect[A * In], m[A * In];
+    for (int a = 0; a < A; ++a)
+      for (int i = 0; i < In; ++i) {
+        std::int64_t acc = 0;
+        for (int k = 0; k < Out; ++k)
+          acc += std::int64_t{g[static_cast<std::size_t>(a * Out + k)]} *
+                 w[static_cast<std::size_t>(k * In + i)];
+        mexpect[a * In + i] = t::requant(acc, 11);
+      }
+    t::backprop_dense<A, Out, In, std::int64_t>(g.data(), w.data(), 11, m);
+    for (int i = 0; i < A * In; ++i) ASSERT_EQ(m[i], mexpect[i]) << trial;
+    t::backprop_dense<A, Out, In, std::int64_t, 2>(g.data(), w.data(), 11, m);
+    for (int i = 0; i < A * In; ++i) ASSERT_EQ(m[i], mexpect[i]) << trial;
+  }
 }
 
 TEST(Primitives, FracFor) {

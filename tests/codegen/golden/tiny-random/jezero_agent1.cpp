@@ -10,7 +10,7 @@ namespace jezero::generated {
 
 namespace {
 
-// conv0: conv3x3 2x3 on 24x24, w Q25, acc int32_t Q25 (|acc| <= 94034158), out Q15, leaky_relu
+// conv0: conv3x3 2x3 on 24x24, w Q25, acc int32_t Q25 (|acc| <= 94034158, partial sums in [-36810970, 52305244]), out Q15, leaky_relu
 const int16_t kA1Conv0W[54] = {
     3371, 23855, -2823, 19112, -10863, -4855, -2282, -3243, 7361, 9203, -21983, -209,
     -10792, 786, -23108, 4956, -5208, -12496, 2212, 16108, 18326, -13353, 18684, -8892,
@@ -21,7 +21,7 @@ const int16_t kA1Conv0W[54] = {
 const int32_t kA1Conv0B[2] = {
     -1373365, -5324501,
 };
-// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q32 (|acc| <= 11828101697), out Q16, leaky_relu
+// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q32 per product (|acc| <= 11828101697, partial sums in [-5287776281, 5742883585]), out Q16, leaky_relu
 const int16_t kA1Conv1W[36] = {
     6614, 28319, 1635, 15592, 13619, -28581, 4230, -20902, 29206, 4055, 7661, 18892,
     9243, -4774, 11435, 15482, -19959, 17326, -21287, 23208, -26670, 2105, -13597, -29534,
@@ -30,7 +30,7 @@ const int16_t kA1Conv1W[36] = {
 const int64_t kA1Conv1B[2] = {
     -816340928LL, 916952832LL,
 };
-// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q33 (|acc| <= 10305195965), out Q19, leaky_relu
+// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q33 per product (|acc| <= 10305195965, partial sums in [-5143290905, 4378797165]), out Q19, leaky_relu
 const int16_t kA1Conv2W[36] = {
     5990, 21994, -30887, 14590, 10195, -2352, 8668, 21490, -7034, 8422, -19466, 30182,
     -1613, 11970, 29048, -17496, -25097, -16133, -25092, 21243, -11821, 5490, -1022, 30295,
@@ -39,7 +39,7 @@ const int16_t kA1Conv2W[36] = {
 const int64_t kA1Conv2B[2] = {
     -1044348864LL, 81837776LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q39 (|acc| <= 851514309422), out Q20, leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q39 in int32 blocks of 2 inputs (|acc| <= 851514309422, partial sums in [-477863606738, 459287065738]), out Q20, leaky_relu
 const int16_t kA1Ext0W[18432] = {
     3790, 6655, 14477, 16767, -9197, -20789, -8436, -9087, -17640, -19095, 6288, -7269,
     -6766, -14146, -3592, -12847, 10371, -10369, 11638, -6646, -1905, 9577, 9885, 14296,
@@ -1581,7 +1581,7 @@ const int16_t kA1Ext0W[18432] = {
 const int64_t kA1Ext0B[8] = {
     -1196700672LL, -952828736LL, -1720447744LL, 9281811456LL, -334236576LL, -5001823232LL, -4184117760LL, -9199125504LL,
 };
-// extractor1: dense 8x8, w Q16, acc int64_t Q36 (|acc| <= 20672908870), out Q17, leaky_relu
+// extractor1: dense 8x8, w Q16, acc int64_t Q36 in int32 blocks of 4 inputs (|acc| <= 20672908870, partial sums in [-20320066362, 17775648297]), out Q17, leaky_relu
 const int16_t kA1Ext1W[64] = {
     7575, 13546, -7951, 383, 7794, 15288, 5312, 3255, -10610, 11569, 19513, 11258,
     5667, -2588, -9441, 6789, -3226, 8382, -11957, 16935, 11126, -21916, -5403, -18673,
@@ -1593,7 +1593,7 @@ const int16_t kA1Ext1W[64] = {
 const int64_t kA1Ext1B[8] = {
     -2427139840LL, 15773793280LL, -7748608512LL, -160811776LL, -18309425152LL, 1188621696LL, -14357455872LL, -3778821376LL,
 };
-// extractor2: dense 16x8, w Q16, acc int64_t Q33 (|acc| <= 6236272305), out Q16, none
+// extractor2: dense 16x8, w Q16, acc int64_t Q33 in int32 blocks of 2 inputs (|acc| <= 6236272305, partial sums in [-5795075273, 4116271763]), out Q16, none
 const int16_t kA1Ext2W[128] = {
     2959, -20942, 22751, -11867, 530, -5669, -11722, 855, -13968, 842, 2869, -22358,
     21866, 12161, -9510, -5215, -19552, -7116, -5897, -2636, -16790, -11828, -4704, 9890,
@@ -1611,7 +1611,7 @@ const int64_t kA1Ext2B[16] = {
     -216039744LL, 1126571520LL, -2307443456LL, 454188128LL, -1568957952LL, 2410331136LL, 1990550272LL, -1420222720LL, 2300911872LL, 391290752LL, 1454187776LL, -2433694720LL,
     -820573952LL, -1090676992LL, -793458240LL, 1463621888LL,
 };
-// head0: dense 8x16, w Q17, acc int64_t Q33 (|acc| <= 12051225156), out Q16, leaky_relu
+// head0: dense 8x16, w Q17, acc int64_t Q33 in int32 blocks of 2 inputs (|acc| <= 12051225156, partial sums in [-11297042644, 11879227206]), out Q16, leaky_relu
 const int16_t kA1Head0W[128] = {
     2962, 22682, 22656, -31388, -15404, 2143, -24872, -27893, 27635, 23359, -7505, 23340,
     -15868, 23588, 11533, 2120, -12602, -25884, -11683, 20286, 22953, 26582, -6110, 2291,
@@ -1628,7 +1628,7 @@ const int16_t kA1Head0W[128] = {
 const int64_t kA1Head0B[8] = {
     -1213462912LL, 1373027712LL, 2075443072LL, 2119960704LL, 899826624LL, 1712001408LL, -1335178368LL, 2135139712LL,
 };
-// head1: dense 8x8, w Q16, acc int64_t Q32 (|acc| <= 4715683360), out Q17, leaky_relu
+// head1: dense 8x8, w Q16, acc int64_t Q32 in int32 blocks of 4 inputs (|acc| <= 4715683360, partial sums in [-2927860802, 3201096411]), out Q17, leaky_relu
 const int16_t kA1Head1W[64] = {
     6207, 8477, -17366, 14794, -4640, -8125, -8252, -18904, -1292, -7934, -4483, 4163,
     18955, 183, -7205, 7648, 9803, -16131, 4775, 14328, 12662, -10839, -21202, -11912,
@@ -1640,7 +1640,7 @@ const int16_t kA1Head1W[64] = {
 const int64_t kA1Head1B[8] = {
     164603936LL, -727224192LL, 327391008LL, -518368160LL, -1261239680LL, 1303601792LL, 992287232LL, -1271183360LL,
 };
-// head2: dense 8x8, w Q16, acc int64_t Q33 (|acc| <= 6804881060), out Q17, leaky_relu
+// head2: dense 8x8, w Q16, acc int64_t Q33 in int32 blocks of 4 inputs (|acc| <= 6804881060, partial sums in [-5002907796, 5160583968]), out Q17, leaky_relu
 const int16_t kA1Head2W[64] = {
     -21034, -21991, 14978, -6372, -18999, 3714, -19371, -18189, -6269, -11558, -12683, 3125,
     -4697, -1305, -7539, -15627, 1268, 8524, -17481, -6202, 14776, 11541, -16943, 15649,
@@ -1652,7 +1652,7 @@ const int16_t kA1Head2W[64] = {
 const int64_t kA1Head2B[8] = {
     -1514336896LL, 242588816LL, 694105408LL, 1905835904LL, 2657987840LL, 941770304LL, 995207680LL, -2871672064LL,
 };
-// head3: dense 3x8, w Q16, acc int64_t Q33 (|acc| <= 4110866980), out Q12, tanh
+// head3: dense 3x8, w Q16, acc int64_t Q33 in int32 blocks of 8 inputs (|acc| <= 4110866980, partial sums in [-3238029444, 1162486575]), out Q12, tanh
 const int16_t kA1Head3W[24] = {
     -9003, -18493, 8207, -16668, -16253, -3109, 21615, 2825, -21894, -18799, -10084, 13246,
     7662, -1598, -3805, 6332, -5078, -2392, 23030, 3701, -13627, -21729, -414, -6246,
@@ -1757,16 +1757,16 @@ void agent1_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* 
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA1Conv0W, kA1Conv0B, 10, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA1Conv1W, kA1Conv1B, 16, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA1Conv2W, kA1Conv2B, 14, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense<2304, 8, int64_t>(arena + 2304, kA1Ext0W, kA1Ext0B, 19, Act::LeakyRelu, arena + 0);
-  target::dense<8, 8, int64_t>(arena + 0, kA1Ext1W, kA1Ext1B, 19, Act::LeakyRelu, arena + 8);
-  target::dense<8, 16, int64_t>(arena + 8, kA1Ext2W, kA1Ext2B, 17, Act::None, features);
+  target::dense<2304, 8, int64_t, 2>(arena + 2304, kA1Ext0W, kA1Ext0B, 19, Act::LeakyRelu, arena + 0);
+  target::dense<8, 8, int64_t, 4>(arena + 0, kA1Ext1W, kA1Ext1B, 19, Act::LeakyRelu, arena + 8);
+  target::dense<8, 16, int64_t, 2>(arena + 8, kA1Ext2W, kA1Ext2B, 17, Act::None, features);
 }
 
 void agent1_head(const int16_t* features, int16_t* trace, int32_t* wide) {
-  target::dense_trace<16, 8, int64_t>(features, kA1Head0W, kA1Head0B, 17, Act::LeakyRelu, 3, trace + 0, wide + 0);
-  target::dense_trace<8, 8, int64_t>(trace + 0, kA1Head1W, kA1Head1B, 15, Act::LeakyRelu, 2, trace + 8, wide + 8);
-  target::dense_trace<8, 8, int64_t>(trace + 8, kA1Head2W, kA1Head2B, 16, Act::LeakyRelu, 3, trace + 16, wide + 16);
-  target::dense_trace<8, 3, int64_t>(trace + 16, kA1Head3W, kA1Head3B, 21, Act::None, 1, trace + 24, wide + 24);
+  target::dense_trace<16, 8, int64_t, 2>(features, kA1Head0W, kA1Head0B, 17, Act::LeakyRelu, 3, trace + 0, wide + 0);
+  target::dense_trace<8, 8, int64_t, 4>(trace + 0, kA1Head1W, kA1Head1B, 15, Act::LeakyRelu, 2, trace + 8, wide + 8);
+  target::dense_trace<8, 8, int64_t, 4>(trace + 8, kA1Head2W, kA1Head2B, 16, Act::LeakyRelu, 3, trace + 16, wide + 16);
+  target::dense_trace<8, 3, int64_t, 8>(trace + 16, kA1Head3W, kA1Head3B, 21, Act::None, 1, trace + 24, wide + 24);
   target::apply_table<3>(kTanhTable, trace + 24, trace + 27);
 }
 
@@ -1784,13 +1784,13 @@ void agent1_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t
     target::backprop_dense<3, 3, 8, int32_t>(buf[0], kA1Head3W, 14, buf[1]);
     target::rescale_leaky_all<8>(wide + 16, kA1BgWide2 + j * 8, r);
     target::scale_columns<3, 8>(buf[1], r);
-    target::backprop_dense<3, 8, 8, int64_t>(buf[1], kA1Head2W, 16, buf[0]);
+    target::backprop_dense<3, 8, 8, int64_t, 2>(buf[1], kA1Head2W, 16, buf[0]);
     target::rescale_leaky_all<8>(wide + 8, kA1BgWide1 + j * 8, r);
     target::scale_columns<3, 8>(buf[0], r);
-    target::backprop_dense<3, 8, 8, int64_t>(buf[0], kA1Head1W, 15, buf[1]);
+    target::backprop_dense<3, 8, 8, int64_t, 4>(buf[0], kA1Head1W, 15, buf[1]);
     target::rescale_leaky_all<8>(wide + 0, kA1BgWide0 + j * 8, r);
     target::scale_columns<3, 8>(buf[1], r);
-    target::backprop_dense<3, 8, 16, int64_t>(buf[1], kA1Head0W, 15, buf[0]);
+    target::backprop_dense<3, 8, 16, int64_t, 2>(buf[1], kA1Head0W, 15, buf[0]);
     target::shap_accumulate<3, 16>(buf[0], features, kA1BgFeatures + j * 16, kA1BgWeightsQ16[j], acc);
   }
   target::requant_all<48>(acc, 27, shap);

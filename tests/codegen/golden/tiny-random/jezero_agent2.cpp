@@ -10,7 +10,7 @@ namespace jezero::generated {
 
 namespace {
 
-// conv0: conv3x3 2x3 on 24x24, w Q25, acc int32_t Q25 (|acc| <= 90163442), out Q15, leaky_relu
+// conv0: conv3x3 2x3 on 24x24, w Q25, acc int32_t Q25 (|acc| <= 90163442, partial sums in [-49139898, 42832575]), out Q15, leaky_relu
 const int16_t kA2Conv0W[54] = {
     -8819, 4574, -15119, 1862, 12361, 16495, -19488, -7479, 16230, 10253, 14978, 869,
     18970, -12215, 12691, 5899, -1896, -16994, -21402, -18859, -15459, 19452, 24712, -5124,
@@ -21,7 +21,7 @@ const int16_t kA2Conv0W[54] = {
 const int32_t kA2Conv0B[2] = {
     -4489305, -862278,
 };
-// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q32 (|acc| <= 10446900557), out Q16, leaky_relu
+// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q32 per product (|acc| <= 10446900557, partial sums in [-3638152942, 6555017803]), out Q16, leaky_relu
 const int16_t kA2Conv1W[36] = {
     24589, -14710, 20656, 22762, 12006, 26842, 28903, -4185, -3682, 5657, 27722, -23203,
     -21051, -5496, 12409, -10021, 12747, -8152, -20470, 8023, 17419, 13855, -27118, -5362,
@@ -30,7 +30,7 @@ const int16_t kA2Conv1W[36] = {
 const int64_t kA2Conv1B[2] = {
     145179072LL, -871989952LL,
 };
-// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q33 (|acc| <= 8852303919), out Q16, leaky_relu
+// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q33 per product (|acc| <= 8852303919, partial sums in [-7110825451, 4937766759]), out Q16, leaky_relu
 const int16_t kA2Conv2W[36] = {
     9238, 9531, -20653, 8932, 17928, 9116, -2838, -12541, -14983, 13061, 12221, -25867,
     -17556, 7606, 10250, -10202, -6717, -8137, -21976, -7105, -10046, -20629, 23896, 5487,
@@ -39,7 +39,7 @@ const int16_t kA2Conv2W[36] = {
 const int64_t kA2Conv2B[2] = {
     1664115328LL, -710785728LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q36 (|acc| <= 830288440563), out Q17, leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 2 inputs (|acc| <= 830288440563, partial sums in [-437343923673, 425488883727]), out Q17, leaky_relu
 const int16_t kA2Ext0W[18432] = {
     5998, -5840, -19824, -16366, -3637, -19559, 7970, -2231, 16792, -16627, -1723, 9876,
     20104, -18127, -1051, -1039, -6832, 9662, 18995, -65, -19035, -12654, 12553, -12021,
@@ -1581,7 +1581,7 @@ const int16_t kA2Ext0W[18432] = {
 const int64_t kA2Ext0B[8] = {
     -1229886464LL, -1298968832LL, -215509328LL, 1147995264LL, -796067328LL, -488025472LL, 1254341760LL, -270659744LL,
 };
-// extractor1: dense 8x8, w Q16, acc int64_t Q33 (|acc| <= 6024596337), out Q17, leaky_relu
+// extractor1: dense 8x8, w Q16, acc int64_t Q33 in int32 blocks of 4 inputs (|acc| <= 6024596337, partial sums in [-5164241794, 2882511350]), out Q17, leaky_relu
 const int16_t kA2Ext1W[64] = {
     10389, -10798, -16914, 7016, -17625, -16723, -4335, -22405, -2919, -18338, -9217, -4578,
     -16399, 3389, -18434, -1534, 2053, -4304, -6589, -12747, 15509, -5214, -6008, -22570,
@@ -1593,7 +1593,7 @@ const int16_t kA2Ext1W[64] = {
 const int64_t kA2Ext1B[8] = {
     -1832035200LL, -576209792LL, 1827959552LL, -1058950656LL, -539393280LL, -2337391360LL, -666524096LL, -1095723520LL,
 };
-// extractor2: dense 16x8, w Q16, acc int64_t Q33 (|acc| <= 6799920989), out Q16, none
+// extractor2: dense 16x8, w Q16, acc int64_t Q33 in int32 blocks of 4 inputs (|acc| <= 6799920989, partial sums in [-3865219675, 5479986186]), out Q16, none
 const int16_t kA2Ext2W[128] = {
     -1522, 3743, 22045, 3836, -17655, 4335, 1905, -5532, 14553, -21461, -4008, 5848,
     -5233, -3929, 7008, -18564, -34, -19881, 1862, -6328, -14912, 22261, 13571, 14931,
@@ -1611,7 +1611,7 @@ const int64_t kA2Ext2B[16] = {
     -3027319040LL, -732790144LL, 1892992896LL, -656047680LL, -1235225472LL, 2711120896LL, -469822496LL, 994744256LL, 2944260864LL, -1314205696LL, -663046208LL, 1264549888LL,
     -1214958464LL, -929838464LL, 2231337472LL, 1068549440LL,
 };
-// head0: dense 8x16, w Q17, acc int64_t Q33 (|acc| <= 10871267503), out Q17, leaky_relu
+// head0: dense 8x16, w Q17, acc int64_t Q33 in int32 blocks of 2 inputs (|acc| <= 10871267503, partial sums in [-10251538669, 9388620310]), out Q17, leaky_relu
 const int16_t kA2Head0W[128] = {
     2802, 18457, 1206, 28734, -30691, 21614, -13106, 6922, -11534, 2007, 29193, 4067,
     31100, -23379, 11362, 26536, 4705, 14078, -11146, -26083, -15671, -10347, 26294, -3640,
@@ -1628,7 +1628,7 @@ const int16_t kA2Head0W[128] = {
 const int64_t kA2Head0B[8] = {
     1038413120LL, -2016940800LL, -258303280LL, 575005504LL, -58800476LL, 406908256LL, -1876267264LL, -213220304LL,
 };
-// head1: dense 8x8, w Q16, acc int64_t Q33 (|acc| <= 6342543949), out Q16, leaky_relu
+// head1: dense 8x8, w Q16, acc int64_t Q33 in int32 blocks of 2 inputs (|acc| <= 6342543949, partial sums in [-3219564208, 4459377363]), out Q16, leaky_relu
 const int16_t kA2Head1W[64] = {
     22986, 341, -5561, -109, -4180, -17028, -3727, 8175, -2389, 15285, -13727, 17938,
     19459, 18598, 3323, -19425, 4677, 18111, 20409, 23137, -21030, 5719, -22207, -17113,
@@ -1640,7 +1640,7 @@ const int16_t kA2Head1W[64] = {
 const int64_t kA2Head1B[8] = {
     2426214144LL, -1709180032LL, 2004029312LL, -1731313024LL, -2085672960LL, 1524238080LL, -882328448LL, -2498081536LL,
 };
-// head2: dense 8x8, w Q16, acc int64_t Q32 (|acc| <= 6336773120), out Q16, leaky_relu
+// head2: dense 8x8, w Q16, acc int64_t Q32 in int32 blocks of 4 inputs (|acc| <= 6336773120, partial sums in [-4140316104, 2615572987]), out Q16, leaky_relu
 const int16_t kA2Head2W[64] = {
     -4789, 2089, 7274, 2129, -20755, -18109, 12219, 18770, -20175, -14654, 15142, -21379,
     17132, 21596, 19240, -22746, -16986, 10563, 5953, -17539, -17170, -9526, 16965, -19897,
@@ -1652,7 +1652,7 @@ const int16_t kA2Head2W[64] = {
 const int64_t kA2Head2B[8] = {
     -165755536LL, -1354059264LL, -1474086272LL, -408727200LL, 940466560LL, 319766720LL, 798819264LL, -928071872LL,
 };
-// head3: dense 3x8, w Q16, acc int64_t Q32 (|acc| <= 4919933999), out Q12, tanh
+// head3: dense 3x8, w Q16, acc int64_t Q32 in int32 blocks of 2 inputs (|acc| <= 4919933999, partial sums in [-1948578214, 4919409711]), out Q12, tanh
 const int16_t kA2Head3W[24] = {
     17669, 23094, 20753, 16632, -3901, -8485, -13597, -2043, 20507, 6204, 17511, 12719,
     12829, 17725, 21255, 8323, -4685, 6520, 1344, 5634, -19726, 400, -13964, 4768,
@@ -1757,16 +1757,16 @@ void agent2_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* 
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA2Conv0W, kA2Conv0B, 10, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA2Conv1W, kA2Conv1B, 16, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA2Conv2W, kA2Conv2B, 17, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense<2304, 8, int64_t>(arena + 2304, kA2Ext0W, kA2Ext0B, 19, Act::LeakyRelu, arena + 0);
-  target::dense<8, 8, int64_t>(arena + 0, kA2Ext1W, kA2Ext1B, 16, Act::LeakyRelu, arena + 8);
-  target::dense<8, 16, int64_t>(arena + 8, kA2Ext2W, kA2Ext2B, 17, Act::None, features);
+  target::dense<2304, 8, int64_t, 2>(arena + 2304, kA2Ext0W, kA2Ext0B, 19, Act::LeakyRelu, arena + 0);
+  target::dense<8, 8, int64_t, 4>(arena + 0, kA2Ext1W, kA2Ext1B, 16, Act::LeakyRelu, arena + 8);
+  target::dense<8, 16, int64_t, 4>(arena + 8, kA2Ext2W, kA2Ext2B, 17, Act::None, features);
 }
 
 void agent2_head(const int16_t* features, int16_t* trace, int32_t* wide) {
-  target::dense_trace<16, 8, int64_t>(features, kA2Head0W, kA2Head0B, 16, Act::LeakyRelu, 3, trace + 0, wide + 0);
-  target::dense_trace<8, 8, int64_t>(trace + 0, kA2Head1W, kA2Head1B, 17, Act::LeakyRelu, 3, trace + 8, wide + 8);
-  target::dense_trace<8, 8, int64_t>(trace + 8, kA2Head2W, kA2Head2B, 16, Act::LeakyRelu, 2, trace + 16, wide + 16);
-  target::dense_trace<8, 3, int64_t>(trace + 16, kA2Head3W, kA2Head3B, 20, Act::None, 2, trace + 24, wide + 24);
+  target::dense_trace<16, 8, int64_t, 2>(features, kA2Head0W, kA2Head0B, 16, Act::LeakyRelu, 3, trace + 0, wide + 0);
+  target::dense_trace<8, 8, int64_t, 2>(trace + 0, kA2Head1W, kA2Head1B, 17, Act::LeakyRelu, 3, trace + 8, wide + 8);
+  target::dense_trace<8, 8, int64_t, 4>(trace + 8, kA2Head2W, kA2Head2B, 16, Act::LeakyRelu, 2, trace + 16, wide + 16);
+  target::dense_trace<8, 3, int64_t, 2>(trace + 16, kA2Head3W, kA2Head3B, 20, Act::None, 2, trace + 24, wide + 24);
   target::apply_table<3>(kTanhTable, trace + 24, trace + 27);
 }
 
@@ -1784,13 +1784,13 @@ void agent2_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t
     target::backprop_dense<3, 3, 8, int32_t>(buf[0], kA2Head3W, 14, buf[1]);
     target::rescale_leaky_all<8>(wide + 16, kA2BgWide2 + j * 8, r);
     target::scale_columns<3, 8>(buf[1], r);
-    target::backprop_dense<3, 8, 8, int64_t>(buf[1], kA2Head2W, 15, buf[0]);
+    target::backprop_dense<3, 8, 8, int64_t, 2>(buf[1], kA2Head2W, 15, buf[0]);
     target::rescale_leaky_all<8>(wide + 8, kA2BgWide1 + j * 8, r);
     target::scale_columns<3, 8>(buf[0], r);
-    target::backprop_dense<3, 8, 8, int64_t>(buf[0], kA2Head1W, 15, buf[1]);
+    target::backprop_dense<3, 8, 8, int64_t, 4>(buf[0], kA2Head1W, 15, buf[1]);
     target::rescale_leaky_all<8>(wide + 0, kA2BgWide0 + j * 8, r);
     target::scale_columns<3, 8>(buf[1], r);
-    target::backprop_dense<3, 8, 16, int64_t>(buf[1], kA2Head0W, 15, buf[0]);
+    target::backprop_dense<3, 8, 16, int64_t, 2>(buf[1], kA2Head0W, 15, buf[0]);
     target::shap_accumulate<3, 16>(buf[0], features, kA2BgFeatures + j * 16, kA2BgWeightsQ16[j], acc);
   }
   target::requant_all<48>(acc, 28, shap);

@@ -10,7 +10,7 @@ namespace jezero::generated {
 
 namespace {
 
-// conv0: conv3x3 2x3 on 24x24, w Q25, acc int32_t Q25 (|acc| <= 100301352), out Q14, leaky_relu
+// conv0: conv3x3 2x3 on 24x24, w Q25, acc int32_t Q25 (|acc| <= 100301352, partial sums in [-50110657, 72980945]), out Q14, leaky_relu
 const int16_t kA3Conv0W[54] = {
     13549, -5562, -14883, -20634, 19846, 4244, -22519, -4785, 12203, -21600, -20752, -16292,
     9942, -6226, -9385, -10321, 23397, 8262, 21596, -15487, 6588, 4943, -22372, -4984,
@@ -21,7 +21,7 @@ const int16_t kA3Conv0W[54] = {
 const int32_t kA3Conv0B[2] = {
     6101543, -900970,
 };
-// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q31 (|acc| <= 9732477852), out Q17, leaky_relu
+// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q31 per product (|acc| <= 9732477852, partial sums in [-5966226928, 4425006903]), out Q17, leaky_relu
 const int16_t kA3Conv1W[36] = {
     -2013, 16750, -24399, -8435, 28286, 15370, -25800, -15711, 18698, 14634, -1672, 23159,
     -20680, -733, -6800, 1887, 15588, -27404, -3143, -19985, -24994, 20315, 28083, 23214,
@@ -30,7 +30,7 @@ const int16_t kA3Conv1W[36] = {
 const int64_t kA3Conv1B[2] = {
     -10703936LL, -280762976LL,
 };
-// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q34 (|acc| <= 13285012368), out Q16, leaky_relu
+// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q34 per product (|acc| <= 13285012368, partial sums in [-9783790466, 9342069950]), out Q16, leaky_relu
 const int16_t kA3Conv2W[36] = {
     -24488, 22697, -701, 19856, 4701, -23093, 30803, -8689, 1873, -18428, 24659, -30167,
     -29915, -7376, -2210, 15616, -4758, -18850, 16894, 20648, -592, 25325, -21370, -6510,
@@ -39,7 +39,7 @@ const int16_t kA3Conv2W[36] = {
 const int64_t kA3Conv2B[2] = {
     -3819150336LL, 3646126592LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q36 (|acc| <= 835730701725), out Q17, leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 2 inputs (|acc| <= 835730701725, partial sums in [-423281460592, 449588193449]), out Q17, leaky_relu
 const int16_t kA3Ext0W[18432] = {
     634, -15224, 21296, 15076, 14616, 16532, 18675, 6924, 8700, 7451, -15495, 10712,
     -982, 21783, 20690, -6475, -19919, 147, -20730, -10065, -21517, 20745, -3377, 20558,
@@ -1581,7 +1581,7 @@ const int16_t kA3Ext0W[18432] = {
 const int64_t kA3Ext0B[8] = {
     1193161088LL, 396916640LL, 528334208LL, -496465664LL, 230019104LL, -274096736LL, 914210432LL, -1029546112LL,
 };
-// extractor1: dense 8x8, w Q16, acc int64_t Q33 (|acc| <= 5863588119), out Q16, leaky_relu
+// extractor1: dense 8x8, w Q16, acc int64_t Q33 in int32 blocks of 4 inputs (|acc| <= 5863588119, partial sums in [-2873238237, 4270911929]), out Q16, leaky_relu
 const int16_t kA3Ext1W[64] = {
     20513, -7969, 13744, -1296, -9780, -670, 21490, -1298, -3211, -2776, 20375, 2802,
     -14917, -4021, 1844, -3946, 6622, -2739, 19331, 16877, 14037, -958, -23083, 20714,
@@ -1593,7 +1593,7 @@ const int16_t kA3Ext1W[64] = {
 const int64_t kA3Ext1B[8] = {
     -1320473600LL, 1418240000LL, -99183280LL, 1152413312LL, 835173312LL, 2534100480LL, 2461067008LL, -746036736LL,
 };
-// extractor2: dense 16x8, w Q16, acc int64_t Q32 (|acc| <= 5106632178), out Q16, none
+// extractor2: dense 16x8, w Q16, acc int64_t Q32 in int32 blocks of 4 inputs (|acc| <= 5106632178, partial sums in [-2701126171, 2734866948]), out Q16, none
 const int16_t kA3Ext2W[128] = {
     -5443, 18773, -8702, -19120, -19999, 851, 2132, 17855, -10451, 20576, -19461, 9518,
     -2105, 20756, 6660, 4777, -11598, 1820, 9943, -17298, 20656, -9725, 22697, 17405,
@@ -1611,7 +1611,7 @@ const int64_t kA3Ext2B[16] = {
     -123410944LL, 196486208LL, -1426817408LL, 1184586112LL, 1412990720LL, -435100960LL, 508177216LL, 741435648LL, 473828896LL, 159652208LL, 56041420LL, 183132128LL,
     152227584LL, -1038875008LL, -1226529408LL, 1102031872LL,
 };
-// head0: dense 8x16, w Q17, acc int64_t Q33 (|acc| <= 10983971010), out Q16, leaky_relu
+// head0: dense 8x16, w Q17, acc int64_t Q33 in int32 blocks of 2 inputs (|acc| <= 10983971010, partial sums in [-8938452402, 10984056528]), out Q16, leaky_relu
 const int16_t kA3Head0W[128] = {
     -3153, 17866, 23290, -19496, 26988, 13774, 8862, -16616, 5245, 9204, 25073, -6844,
     -20596, 8991, -14189, -4360, -14607, 25817, 1436, 28421, 777, 3957, -6494, 29140,
@@ -1628,7 +1628,7 @@ const int16_t kA3Head0W[128] = {
 const int64_t kA3Head0B[8] = {
     2033854848LL, 1403848704LL, 1022803008LL, -694352896LL, 646495616LL, 481688960LL, 927173824LL, 1719133312LL,
 };
-// head1: dense 8x8, w Q16, acc int64_t Q32 (|acc| <= 4984179766), out Q16, leaky_relu
+// head1: dense 8x8, w Q16, acc int64_t Q32 in int32 blocks of 4 inputs (|acc| <= 4984179766, partial sums in [-4311420803, 2999262115]), out Q16, leaky_relu
 const int16_t kA3Head1W[64] = {
     15069, -7632, 21834, -6970, 5494, -10022, -4589, 1888, 1782, 14209, 18591, -12430,
     18793, 2932, -8980, -11928, -6105, -14653, -22687, 7088, -17117, 16419, -13599, -18495,
@@ -1640,7 +1640,7 @@ const int16_t kA3Head1W[64] = {
 const int64_t kA3Head1B[8] = {
     762166720LL, -880413248LL, -879433472LL, -459764544LL, 403189280LL, 529596928LL, -105296424LL, -1508944512LL,
 };
-// head2: dense 8x8, w Q16, acc int64_t Q32 (|acc| <= 4634395462), out Q16, leaky_relu
+// head2: dense 8x8, w Q16, acc int64_t Q32 in int32 blocks of 4 inputs (|acc| <= 4634395462, partial sums in [-3194592424, 3083117632]), out Q16, leaky_relu
 const int16_t kA3Head2W[64] = {
     4653, -23141, 19094, 19116, -3242, -20746, -12118, -732, 1695, 9561, 18181, 3967,
     16374, 2085, 14616, -7753, 12592, -15682, -1432, -11325, 14286, 15781, 18325, -8101,
@@ -1652,7 +1652,7 @@ const int16_t kA3Head2W[64] = {
 const int64_t kA3Head2B[8] = {
     1264538880LL, 527056160LL, 1060811584LL, -588090944LL, -136917120LL, -1265191936LL, -1398306688LL, -247526560LL,
 };
-// head3: dense 3x8, w Q16, acc int64_t Q32 (|acc| <= 5438780625), out Q12, tanh
+// head3: dense 3x8, w Q16, acc int64_t Q32 in int32 blocks of 4 inputs (|acc| <= 5438780625, partial sums in [-3788264137, 1989227639]), out Q12, tanh
 const int16_t kA3Head3W[24] = {
     2894, 3649, -5011, -4130, -16856, 231, 9686, -15837, 3782, -13105, -7134, -8640,
     18514, 8297, 16452, 20269, -17907, -21742, 17173, -15399, -14387, -14985, 18978, 14964,
@@ -1757,16 +1757,16 @@ void agent3_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* 
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA3Conv0W, kA3Conv0B, 11, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA3Conv1W, kA3Conv1B, 14, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA3Conv2W, kA3Conv2B, 18, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense<2304, 8, int64_t>(arena + 2304, kA3Ext0W, kA3Ext0B, 19, Act::LeakyRelu, arena + 0);
-  target::dense<8, 8, int64_t>(arena + 0, kA3Ext1W, kA3Ext1B, 17, Act::LeakyRelu, arena + 8);
-  target::dense<8, 16, int64_t>(arena + 8, kA3Ext2W, kA3Ext2B, 16, Act::None, features);
+  target::dense<2304, 8, int64_t, 2>(arena + 2304, kA3Ext0W, kA3Ext0B, 19, Act::LeakyRelu, arena + 0);
+  target::dense<8, 8, int64_t, 4>(arena + 0, kA3Ext1W, kA3Ext1B, 17, Act::LeakyRelu, arena + 8);
+  target::dense<8, 16, int64_t, 4>(arena + 8, kA3Ext2W, kA3Ext2B, 16, Act::None, features);
 }
 
 void agent3_head(const int16_t* features, int16_t* trace, int32_t* wide) {
-  target::dense_trace<16, 8, int64_t>(features, kA3Head0W, kA3Head0B, 17, Act::LeakyRelu, 3, trace + 0, wide + 0);
-  target::dense_trace<8, 8, int64_t>(trace + 0, kA3Head1W, kA3Head1B, 16, Act::LeakyRelu, 3, trace + 8, wide + 8);
-  target::dense_trace<8, 8, int64_t>(trace + 8, kA3Head2W, kA3Head2B, 16, Act::LeakyRelu, 2, trace + 16, wide + 16);
-  target::dense_trace<8, 3, int64_t>(trace + 16, kA3Head3W, kA3Head3B, 20, Act::None, 2, trace + 24, wide + 24);
+  target::dense_trace<16, 8, int64_t, 2>(features, kA3Head0W, kA3Head0B, 17, Act::LeakyRelu, 3, trace + 0, wide + 0);
+  target::dense_trace<8, 8, int64_t, 4>(trace + 0, kA3Head1W, kA3Head1B, 16, Act::LeakyRelu, 3, trace + 8, wide + 8);
+  target::dense_trace<8, 8, int64_t, 4>(trace + 8, kA3Head2W, kA3Head2B, 16, Act::LeakyRelu, 2, trace + 16, wide + 16);
+  target::dense_trace<8, 3, int64_t, 4>(trace + 16, kA3Head3W, kA3Head3B, 20, Act::None, 2, trace + 24, wide + 24);
   target::apply_table<3>(kTanhTable, trace + 24, trace + 27);
 }
 
@@ -1784,13 +1784,13 @@ void agent3_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t
     target::backprop_dense<3, 3, 8, int32_t>(buf[0], kA3Head3W, 14, buf[1]);
     target::rescale_leaky_all<8>(wide + 16, kA3BgWide2 + j * 8, r);
     target::scale_columns<3, 8>(buf[1], r);
-    target::backprop_dense<3, 8, 8, int64_t>(buf[1], kA3Head2W, 15, buf[0]);
+    target::backprop_dense<3, 8, 8, int64_t, 4>(buf[1], kA3Head2W, 15, buf[0]);
     target::rescale_leaky_all<8>(wide + 8, kA3BgWide1 + j * 8, r);
     target::scale_columns<3, 8>(buf[0], r);
-    target::backprop_dense<3, 8, 8, int64_t>(buf[0], kA3Head1W, 15, buf[1]);
+    target::backprop_dense<3, 8, 8, int64_t, 2>(buf[0], kA3Head1W, 15, buf[1]);
     target::rescale_leaky_all<8>(wide + 0, kA3BgWide0 + j * 8, r);
     target::scale_columns<3, 8>(buf[1], r);
-    target::backprop_dense<3, 8, 16, int64_t>(buf[1], kA3Head0W, 16, buf[0]);
+    target::backprop_dense<3, 8, 16, int64_t, 2>(buf[1], kA3Head0W, 16, buf[0]);
     target::shap_accumulate<3, 16>(buf[0], features, kA3BgFeatures + j * 16, kA3BgWeightsQ16[j], acc);
   }
   target::requant_all<48>(acc, 27, shap);

@@ -10,7 +10,7 @@ namespace jezero::generated {
 
 namespace {
 
-// LSTM: x Q24, W Q7, R Q16, acc int64_t Q31 (|acc| <= 5486974103), gates Q12 -> Q15, c Q12, h Q15
+// LSTM: x Q24, W Q7, R Q16, acc int64_t Q31 (W x in int32 blocks of 16, R h in int32 blocks of 2) (|acc| <= 5486974103), gates Q12 -> Q15, c Q12, h Q15
 const int16_t kDetW[512] = {
     22, 2, 11, -35, 41, 13, -37, -37, -32, 31, 33, -14,
     -42, 18, -28, 43, 2, 27, 15, -44, 16, 1, 19, -18,
@@ -85,7 +85,7 @@ const int64_t kDetB[32] = {
     -399464352LL, -269867584LL, 170911552LL, -64368208LL, -1322807552LL, 675695424LL, 59646656LL, -707492800LL, -233975456LL, 48215968LL, -970310656LL, 591279040LL,
     380437120LL, 351559648LL, -1192400768LL, -284023616LL, -147617216LL, -21164576LL, 223654560LL, -749006272LL,
 };
-// detector.dense0: dense 4x8, w Q16, acc int64_t Q31 (|acc| <= 4335699530), out Q16, relu
+// detector.dense0: dense 4x8, w Q16, acc int64_t Q31 in int32 blocks of 2 inputs (|acc| <= 4335699530, partial sums in [-4335733597, 3402530448]), out Q16, relu
 const int16_t kDetDense0W[32] = {
     -8493, 16645, 9033, -14544, -14381, 22462, 4566, -9995, 19763, 5081, 21938, 11716,
     -7888, -18775, -6918, 1252, 13392, -15780, 20651, 16408, -20847, -15895, -5332, -2597,
@@ -94,7 +94,7 @@ const int16_t kDetDense0W[32] = {
 const int64_t kDetDense0B[4] = {
     -24930250LL, 173340896LL, -701757312LL, 559126080LL,
 };
-// detector.dense1: dense 1x4, w Q16, acc int64_t Q32 (|acc| <= 5066731277), out Q12, sigmoid
+// detector.dense1: dense 1x4, w Q16, acc int64_t Q32 in int32 blocks of 2 inputs (|acc| <= 5066731277, partial sums in [0, 4325443420]), out Q12, sigmoid
 const int16_t kDetDense1W[4] = {
     -22607, 32540, 17969, 21207,
 };
@@ -113,9 +113,9 @@ int16_t detector_run(const int16_t* shap, int16_t* arena) {
   target::zero_all16<8>(h);
   target::zero_all16<8>(c);
   for (int t = 0; t < 3; ++t)
-    target::lstm_step<16, 8, int64_t>(shap + t * 16, kDetW, kDetR, kDetB, 19, kSigmoidTable, kTanhTable, h, c, gates);
-  target::dense<8, 4, int64_t>(h, kDetDense0W, kDetDense0B, 15, Act::Relu, d0);
-  target::dense<4, 1, int64_t>(d0, kDetDense1W, kDetDense1B, 20, Act::None, d1);
+    target::lstm_step<16, 8, int64_t, 16, 2>(shap + t * 16, kDetW, kDetR, kDetB, 19, kSigmoidTable, kTanhTable, h, c, gates);
+  target::dense<8, 4, int64_t, 2>(h, kDetDense0W, kDetDense0B, 15, Act::Relu, d0);
+  target::dense<4, 1, int64_t, 2>(d0, kDetDense1W, kDetDense1B, 20, Act::None, d1);
   return target::table_lookup(kSigmoidTable, d1[0]);
 }
 
