@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 #include "common/progress.hpp"
 #include "nn/optim.hpp"
@@ -19,19 +18,42 @@ void shuffle(std::vector<int>& v, nn::Rng& rng) {
   }
 }
 
+// splitmix64's finaliser: a fixed, well-mixed hash of a frame index.
+std::uint64_t mix(std::uint64_t z) {
+  z += 0x9E3779B97F4A7C15ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
 }  // namespace
+
+void split_by_flight(const FrameSet& data, double validation_fraction, std::vector<int>& train,
+                     std::vector<int>& val) {
+  train.clear();
+  val.clear();
+  const auto threshold = static_cast<std::uint64_t>(std::clamp(validation_fraction, 0.0, 1.0) *
+                                                    18446744073709551615.0);
+  bool held = false;
+  for (int i = 0; i < data.samples(); ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    const bool starts = i == 0 || data.previous[u] != data.current[u - 1];
+    if (starts) held = mix(static_cast<std::uint64_t>(data.current[u])) < threshold;
+    (held ? val : train).push_back(i);
+  }
+  // A data set of one flight still reports a validation error.
+  if (val.empty() && !train.empty()) {
+    val.push_back(train.back());
+    train.pop_back();
+  }
+}
 
 EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<float>& head,
                                    const FrameSet& data, const sim::TrainParams& p, int epochs,
                                    nn::Rng& rng, const std::string& what) {
   EstimatorReport rep;
-  std::vector<int> order(static_cast<std::size_t>(data.samples()));
-  std::iota(order.begin(), order.end(), 0);
-  shuffle(order, rng);
-  const auto n_val = static_cast<std::size_t>(
-      std::max(1.0, std::round(p.estimator_validation_fraction * data.samples())));
-  const std::vector<int> val(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n_val));
-  std::vector<int> train(order.begin() + static_cast<std::ptrdiff_t>(n_val), order.end());
+  std::vector<int> train, val;
+  split_by_flight(data, p.estimator_validation_fraction, train, val);
   rep.train_samples = static_cast<int>(train.size());
   rep.validation_samples = static_cast<int>(val.size());
 

@@ -6,6 +6,7 @@
 // gain from it). SAC then flies on these features (docs/training.md).
 #include <array>
 #include <string>
+#include <vector>
 
 #include "nn/layers.hpp"
 #include "nn/networks.hpp"
@@ -22,6 +23,16 @@ struct EstimatorReport {
   std::array<double, kEstimatorTargets> validation_rmse{};  // per target, in scaled units
   double seconds = 0;
 };
+
+// Splits the samples of `data` into training and validation by flight
+// segment (a run of samples whose I_(t-1) is the previous sample's I_t), so
+// the validation error is that on flights the estimator never saw; frames of
+// one flight are nearly alike and a per-sample split would report
+// memorisation. A segment is held out when a hash of its first frame's index
+// falls below `validation_fraction`: the split of the data already there
+// stays the same as DAgger appends flights.
+void split_by_flight(const FrameSet& data, double validation_fraction, std::vector<int>& train,
+                     std::vector<int>& val);
 
 // Trains `extractor` and `head` (features -> kEstimatorTargets) with Adam on
 // MSE for `epochs` passes, from their current weights (so a DAgger round

@@ -1,0 +1,74 @@
+// The estimator's validation split holds out whole flights, and keeps the
+// split of earlier data as DAgger appends flights.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "trainer/estimator.hpp"
+
+namespace jezero::trainer {
+namespace {
+
+// Appends a flight of `steps` samples as the trainer stores one: an entry
+// frame pair, then each step's new frame is the next sample's I_t.
+void add_flight(FrameSet& fs, int steps) {
+  const std::vector<std::uint8_t> frame(static_cast<std::size_t>(fs.frame_bytes), 0);
+  std::int32_t prev = fs.add_frame(frame.data());
+  std::int32_t cur = fs.add_frame(frame.data());
+  const std::vector<float> t(static_cast<std::size_t>(fs.targets), 0.0F);
+  for (int s = 0; s < steps; ++s) {
+    fs.add_sample(cur, prev, t.data());
+    prev = cur;
+    cur = fs.add_frame(frame.data());
+  }
+}
+
+int flight_of(const FrameSet& fs, int sample) {
+  int f = 0;
+  for (int i = 1; i <= sample; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    if (fs.previous[u] != fs.current[u - 1]) ++f;
+  }
+  return f;
+}
+
+TEST(EstimatorSplit, HoldsOutWholeFlights) {
+  FrameSet fs(2, 9);
+  for (int f = 0; f < 200; ++f) add_flight(fs, 5 + f % 7);
+  std::vector<int> train, val;
+  split_by_flight(fs, 0.2, train, val);
+  EXPECT_EQ(train.size() + val.size(), static_cast<std::size_t>(fs.samples()));
+  std::set<int> val_flights, train_flights;
+  for (int i : val) val_flights.insert(flight_of(fs, i));
+  for (int i : train) train_flights.insert(flight_of(fs, i));
+  for (int f : val_flights) EXPECT_EQ(train_flights.count(f), 0U) << "flight " << f;
+  // About a fifth of 200 flights (binomial sd ~5.7).
+  EXPECT_GT(val_flights.size(), 20U);
+  EXPECT_LT(val_flights.size(), 60U);
+}
+
+TEST(EstimatorSplit, AppendingFlightsKeepsTheEarlierSplit) {
+  FrameSet fs(2, 9);
+  for (int f = 0; f < 50; ++f) add_flight(fs, 8);
+  std::vector<int> train0, val0, train1, val1;
+  split_by_flight(fs, 0.3, train0, val0);
+  for (int f = 0; f < 30; ++f) add_flight(fs, 4);
+  split_by_flight(fs, 0.3, train1, val1);
+  const int n0 = 50 * 8;
+  std::vector<int> early_val;
+  for (int i : val1)
+    if (i < n0) early_val.push_back(i);
+  EXPECT_EQ(early_val, val0);
+}
+
+TEST(EstimatorSplit, OneFlightStillReportsAValidationError) {
+  FrameSet fs(2, 9);
+  add_flight(fs, 10);
+  std::vector<int> train, val;
+  split_by_flight(fs, 0.0, train, val);
+  EXPECT_EQ(val.size(), 1U);
+  EXPECT_EQ(train.size(), 9U);
+}
+
+}  // namespace
+}  // namespace jezero::trainer
