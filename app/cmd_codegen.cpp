@@ -43,7 +43,7 @@ void run_codegen(const CodegenOptions& o) {
     cs.frames = o.frames;
     cs.episodes = o.episodes;
     cs.seed = o.seed;
-    cal = verify::sim_calibration(sim::load_scenario(o.scenario), o.scenario, cs);
+    cal = verify::sim_calibration(sim::load_scenario(o.scenario), o.scenario, b, cs);
   } else if (o.calibration == "synthetic") {
     cal = codegen::synthetic_calibration(b.arch.image_px, o.frames, o.seed);
   } else {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "common/rng.hpp"
+#include "nn/frame_input.hpp"
 
 namespace jezero::verify {
 namespace {
@@ -52,6 +53,34 @@ void attack_frames(const Attack& a, std::uint64_t episode_seed, int step,
       return;
     }
   }
+}
+
+FgsmFrames::FgsmFrames(int px)
+    : px_(px),
+      fgsm_(px),
+      chw_t_(static_cast<std::size_t>(3 * px * px)),
+      chw_prev_(chw_t_.size()),
+      adv_t_(chw_t_.size()),
+      adv_prev_(chw_t_.size()) {}
+
+void FgsmFrames::attack(nn::Actor<float>& actor, double eps_255, std::uint64_t seed, int step,
+                        std::uint8_t* frame_t, std::uint8_t* frame_prev) {
+  nn::frame_hwc_to_chw(frame_t, px_, chw_t_.data());
+  nn::frame_hwc_to_chw(frame_prev, px_, chw_prev_.data());
+  trainer::AttackOptions ao;
+  ao.method = trainer::AttackMethod::kFgsm;
+  ao.eps = eps_255 / 255.0;
+  Rng rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(step) + 1);
+  fgsm_.perturb(actor, chw_t_.data(), chw_prev_.data(), ao, rng, adv_t_.data(), adv_prev_.data());
+  const int plane = px_ * px_;
+  const auto to_byte = [](float v) {
+    return static_cast<std::uint8_t>(std::clamp(std::lround(v * 255.0f), 0L, 255L));
+  };
+  for (int i = 0; i < plane; ++i)
+    for (int ch = 0; ch < 3; ++ch) {
+      frame_t[3 * i + ch] = to_byte(adv_t_[static_cast<std::size_t>(ch * plane + i)]);
+      frame_prev[3 * i + ch] = to_byte(adv_prev_[static_cast<std::size_t>(ch * plane + i)]);
+    }
 }
 
 }  // namespace jezero::verify

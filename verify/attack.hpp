@@ -2,12 +2,16 @@
 // The attack the verifier applies to the frames both controllers see on an
 // attacked episode: FGSM on the float agent flying the band (issue #5,
 // trainer/attack_gradient.hpp; white box, the attacker knows the float
-// networks), or the stand-in the code generator calibrates with: random sign
-// noise of eps per pixel and channel, clipped to [0, 255]
-// (codegen::with_sign_noise).
+// networks), or a network-independent control: random sign noise of eps per
+// pixel and channel, clipped to [0, 255]. FgsmFrames is the FGSM step on the
+// camera's uint8 pair that the calibration and WCET input flights use too
+// (verify/sim_calibration.hpp).
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "nn/networks.hpp"
+#include "trainer/attack_gradient.hpp"
 
 namespace jezero::verify {
 
@@ -32,5 +36,25 @@ AttackKind attack_kind_from_string(const std::string& s);
 // Deterministic in (episode_seed, step).
 void attack_frames(const Attack& a, std::uint64_t episode_seed, int step,
                    std::vector<std::uint8_t>& frame_t, std::vector<std::uint8_t>& frame_prev);
+
+// FGSM (trainer::FrameAttack, white box) on the camera's pair as the flight
+// computer receives it: HWC RGB uint8 in, the attacked pair rounded back to
+// uint8 in place (every value within eps of the clean one, in [0, 255]).
+// The gradient's random start is drawn from a stream per (seed, step), so
+// the attacked pair depends only on the actor, the pair, eps, seed and step.
+// Reuses its buffers across calls.
+class FgsmFrames {
+ public:
+  explicit FgsmFrames(int px);
+  void attack(nn::Actor<float>& actor, double eps_255, std::uint64_t seed, int step,
+              std::uint8_t* frame_t, std::uint8_t* frame_prev);
+  // |tanh(mu(x')) - tanh(mu(x))|^2 of the last attack (trainer::FrameAttack's).
+  double last_action_shift() const { return fgsm_.last_action_shift(); }
+
+ private:
+  int px_;
+  trainer::FrameAttack fgsm_;
+  std::vector<float> chw_t_, chw_prev_, adv_t_, adv_prev_;
+};
 
 }  // namespace jezero::verify

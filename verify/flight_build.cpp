@@ -23,7 +23,7 @@ nlohmann::json build_key(const std::string& bundle_sha, const CalibrationSetting
   return {{"bundle_sha256", bundle_sha},
           {"generator_version", codegen::kGeneratorVersion},
           {"calibration",
-           {{"source", "sim"},
+           {{"source", kSimCalibrationVersion},
             {"scenario_sha256", scenario_sha},
             {"frames", cal.frames},
             {"episodes", cal.episodes},
@@ -69,7 +69,8 @@ nlohmann::json errors_json(const codegen::ErrorFigures& e) {
 codegen::Generated generate_into(const std::filesystem::path& bundle_dir, const sim::Scenario& sc,
                                  const std::string& scenario_label, const CalibrationSettings& cal,
                                  const std::filesystem::path& generated_dir) {
-  const codegen::Calibration c = sim_calibration(sc, scenario_label, cal);
+  const codegen::Calibration c =
+      sim_calibration(sc, scenario_label, nn::read_bundle(bundle_dir), cal);
   codegen::QuantiseOptions qo;
   qo.shap_frames = cal.shap_frames;
   codegen::Generated g = codegen::generate(bundle_dir, c.frames, c.note, qo);

@@ -30,3 +30,7 @@ add_test(NAME pipeline_tiny
                  ${PROJECT_SOURCE_DIR} ${verify_work})
 set_tests_properties(pipeline_tiny PROPERTIES LABELS "unit;cli;verify"
                      FIXTURES_REQUIRED verify_tiny)
+
+# The calibration and WCET-input flights (tiny fixture, 6 s episodes).
+jezero_test(test_flight_frames test_flight_frames.cpp)
+target_link_libraries(test_flight_frames PRIVATE jezero_verify)
