@@ -112,10 +112,8 @@ void run_infer(const InferOptions& o) {
   fs::path gen = o.generated;
   if (gen.empty()) {
     gen = out / "generated";
-    std::vector<codegen::FramePair> clean;
-    for (const auto& r : fi.clean) clean.push_back({r.frame_t, r.frame_prev, 0.0});
-    const auto cal = codegen::with_attack_standin(clean, "simulator frames of jezero bench infer",
-                                                  o.inputs.seed);
+    const auto cal =
+        verify::calibration_from(fi.flown, b, static_cast<int>(fi.clean.size()), fi.flown_source);
     codegen::write_generated(codegen::generate(fs::path(o.bundle), cal.frames, cal.note), gen);
   }
   wcet::WcetOptions w;
@@ -232,6 +230,11 @@ void run_infer(const InferOptions& o) {
   // 5. DeepSHAP against the background size (float, nn::deep_shap) beside
   // the generated shap_step at the bundle's background.
   nlohmann::json shap = nlohmann::json::array();
+  // kBackground of the generated code: one count per agent (an int before).
+  auto fixed_bg = [&fixed](int agent) {
+    const nlohmann::json& n = fixed["background"];
+    return n.is_array() ? n.at(static_cast<std::size_t>(agent - 1)).get<int>() : n.get<int>();
+  };
   for (const auto& agent : b.agents) {
     const std::string file = (fs::path(o.bundle) / agent.file).string();
     const nn::Mlp<double> head = nn::actor_head_from_graph(agent.graph, file);
@@ -258,8 +261,8 @@ void run_infer(const InferOptions& o) {
     }
     shap.push_back(
         {{"agent", agent.index},
-         {"background", fmt::format("generated shap_step ({})", fixed["background"].get<int>())},
-         {"size", fixed["background"]},
+         {"background", fmt::format("generated shap_step ({})", fixed_bg(agent.index))},
+         {"size", fixed_bg(agent.index)},
          {"fixed_shap_ns", fixed["shap"][k]["median_ns"]},
          {"accuracy", nullptr}});
   }

@@ -48,18 +48,9 @@ void run_wcet_cmd(const WcetCmdOptions& o) {
   fs::path gen = o.generated;
   if (gen.empty()) {
     gen = fs::absolute(fs::path(o.out) / "generated");
-    std::vector<codegen::FramePair> clean;
-    const std::size_t stride =
-        std::max<std::size_t>(1, fi.clean.size() / static_cast<std::size_t>(o.codegen_frames));
-    for (std::size_t i = 0;
-         i < fi.clean.size() && clean.size() < static_cast<std::size_t>(o.codegen_frames);
-         i += stride)
-      clean.push_back({fi.clean[i].frame_t, fi.clean[i].frame_prev, 0.0});
-    const codegen::Calibration cal = codegen::with_attack_standin(
-        clean,
-        fmt::format("simulator, scenario {}, {} baseline episodes from seed {}", o.inputs.scenario,
-                    o.inputs.episodes, o.inputs.seed),
-        o.inputs.seed);
+    // The calibration `jezero codegen` uses, on the flights the inputs come from.
+    const codegen::Calibration cal =
+        verify::calibration_from(fi.flown, b, o.codegen_frames, fi.flown_source);
     spdlog::info("generating the flight code into {}", gen.string());
     codegen::write_generated(codegen::generate(fs::path(o.bundle), cal.frames, cal.note), gen);
   }

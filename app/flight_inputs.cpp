@@ -59,7 +59,10 @@ FlightInputs flight_inputs(const FlightInputOptions& o, const nn::Bundle& b) {
   plan.initial_states = o.episodes;
   plan.seed = o.seed;
   plan.eps_255 = scenario.detector.eps_255;
-  const std::vector<verify::FlightFrame> frames = verify::fly_frames(scenario, b, plan);
+  FlightInputs out;
+  out.flown = verify::fly_frames(scenario, b, plan);
+  out.flown_source = verify::describe(plan, o.scenario);
+  const std::vector<verify::FlightFrame>& frames = out.flown;
 
   const std::size_t agents = b.agents.size();
   std::vector<std::vector<const verify::FlightFrame*>> clean(agents), attacked(agents);
@@ -75,7 +78,6 @@ FlightInputs flight_inputs(const FlightInputOptions& o, const nn::Bundle& b) {
   for (const auto& a : b.agents) actors.push_back(nn::actor_from_graph(a.graph, b.arch, a.file));
   verify::FgsmFrames fgsm(b.arch.image_px);
 
-  FlightInputs out;
   std::vector<wcet::InputRecord> attacked_records;
   std::string counts;
   const auto want = static_cast<std::size_t>(o.per_agent);
@@ -109,7 +111,7 @@ FlightInputs flight_inputs(const FlightInputOptions& o, const nn::Bundle& b) {
       "Frame pairs from the {}. Taken evenly per agent band ({}); the attacked ones are FGSM "
       "(trainer::FrameAttack on the band's float actor, rounded to uint8) as flown; replayed in a "
       "seeded random order.",
-      verify::describe(plan, o.scenario), counts);
+      out.flown_source, counts);
   return out;
 }
 

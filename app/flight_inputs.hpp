@@ -13,6 +13,7 @@
 
 #include "nn/bundle.hpp"
 #include "target/host/inputs_file.hpp"
+#include "verify/sim_calibration.hpp"
 
 namespace jezero::app {
 
@@ -29,6 +30,10 @@ struct FlightInputs {
   std::vector<wcet::InputRecord> records;      // clean + attacked, in a seeded random order
   std::vector<wcet::InputRecord> mcu_records;  // per agent: one clean, one FGSM at the largest eps
   std::string note;
+  // Every pair flown, and what flew them (verify::describe): the code
+  // generator calibrates on them (verify::calibration_from).
+  std::vector<verify::FlightFrame> flown;
+  std::string flown_source;
 };
 FlightInputs flight_inputs(const FlightInputOptions& o, const nn::Bundle& b);
 

@@ -202,8 +202,11 @@ codegen::Calibration sim_calibration(const sim::Scenario& sc, const std::string&
   plan.initial_states = s.episodes;
   plan.seed = s.seed;
   plan.eps_255 = sc.detector.eps_255;
-  const std::vector<FlightFrame> all = fly_frames(sc, b, plan);
+  return calibration_from(fly_frames(sc, b, plan), b, s.frames, describe(plan, scenario_label));
+}
 
+codegen::Calibration calibration_from(const std::vector<FlightFrame>& all, const nn::Bundle& b,
+                                      int frames, const std::string& source) {
   std::vector<codegen::FAgent> agents;
   for (std::size_t k = 0; k < b.agents.size(); ++k) agents.push_back(codegen::float_agent(b, k));
   std::vector<std::vector<double>> maxima;
@@ -218,7 +221,7 @@ codegen::Calibration sim_calibration(const sim::Scenario& sc, const std::string&
   progress.finish();
 
   codegen::Calibration c;
-  const std::size_t n = static_cast<std::size_t>(std::max(0, s.frames));
+  const std::size_t n = static_cast<std::size_t>(std::max(0, frames));
   std::size_t taken[2] = {0, 0};
   for (const auto* pool : {&clean, &attacked})
     for (std::size_t i : choose(*pool, maxima, n)) {
@@ -228,7 +231,7 @@ codegen::Calibration sim_calibration(const sim::Scenario& sc, const std::string&
   c.note = fmt::format(
       "{}; {} clean + {} FGSM pairs of the {} + {} flown, each set holding the pair that drives "
       "each tensor of each agent highest, the rest spread evenly over the flights",
-      describe(plan, scenario_label), taken[0], taken[1], clean.size(), attacked.size());
+      source, taken[0], taken[1], clean.size(), attacked.size());
   return c;
 }
 

@@ -86,4 +86,9 @@ struct CalibrationSettings {
 codegen::Calibration sim_calibration(const sim::Scenario& sc, const std::string& scenario_label,
                                      const nn::Bundle& b, const CalibrationSettings& s);
 
+// The same choice from pairs already flown (`jezero wcet` calibrates on the
+// flights its inputs come from); `source` says what flew them (describe()).
+codegen::Calibration calibration_from(const std::vector<FlightFrame>& flown, const nn::Bundle& b,
+                                      int frames, const std::string& source);
+
 }  // namespace jezero::verify
