@@ -1,6 +1,7 @@
 // jezero codegen BUNDLE --out DIR: fixed-point flight C++ for a model bundle
 // (docs/codegen.md). The calibration frames come from the simulator (the
-// baseline controller flies episodes; codegen/ itself may not use sim/) or,
+// bundle's agents and the baseline fly episodes, verify/sim_calibration.hpp;
+// codegen/ itself may not use sim/) or,
 // for outputs that must not move when the simulator changes (the golden
 // files of tests/codegen), from codegen's deterministic synthetic frames.
 #include <fmt/core.h>
@@ -26,7 +27,7 @@ struct CodegenOptions {
   std::string out = "generated";
   std::string calibration = "sim";
   std::string scenario = "configs/jezero.toml";
-  int frames = 200;  // clean frame pairs; as many attacked stand-ins are added
+  int frames = 200;  // clean frame pairs; as many attacked ones are added
   int episodes = 10;
   std::uint64_t seed = 1000;
   int shap_frames = 64;
@@ -91,10 +92,12 @@ void register_codegen(CLI::App& app) {
   cmd->add_option("--frames", o->frames, "clean calibration frame pairs")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  cmd->add_option("--episodes", o->episodes, "baseline episodes (sim calibration)")
+  cmd->add_option("--episodes", o->episodes,
+                  "initial states (sim calibration: agents clean, under FGSM, baseline)")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed of frames and stand-in attack")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "first calibration state (sim) or frame seed (synthetic)")
+      ->capture_default_str();
   cmd->add_option("--shap-frames", o->shap_frames, "frames per agent that calibrate DeepSHAP")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();

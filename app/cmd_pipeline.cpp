@@ -87,7 +87,7 @@ void register_pipeline(CLI::App& app) {
   cmd->add_option("--attack", o->attack, "attack on the frames: fgsm, sign-noise or none")
       ->capture_default_str();
   cmd->add_option("--calibration-episodes", o->p.calibration.episodes,
-                  "baseline episodes the code generator calibrates on")
+                  "initial states the code generator calibrates on (agents, FGSM, baseline)")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
   cmd->add_option("--calibration-frames", o->p.calibration.frames, "clean calibration frame pairs")

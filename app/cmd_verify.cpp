@@ -63,7 +63,7 @@ void register_verify(CLI::App& app) {
       ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
   cmd->add_option("--calibration-episodes", o->v.calibration.episodes,
-                  "baseline episodes the code generator calibrates on")
+                  "initial states the code generator calibrates on (agents, FGSM, baseline)")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
   cmd->add_option("--calibration-frames", o->v.calibration.frames, "clean calibration frame pairs")
