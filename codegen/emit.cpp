@@ -87,6 +87,10 @@ std::string acc_args(bool acc64, int block) {
   return acc64 && block > 0 ? fmt::format("int64_t, {}", block) : acc_type(acc64);
 }
 
+std::string acc_args(const QLayer& l) {
+  return acc_args(l.acc64, l.block) + (l.acc64 && l.block > 0 && l.split ? ", true" : "");
+}
+
 // How the report and the array comments name an accumulation.
 std::string acc_blocks(bool acc64, int block, const char* unit) {
   if (!acc64) return "";
@@ -112,8 +116,9 @@ std::int64_t layer_arrays(std::string& s, const std::string& prefix, const QLaye
       "Q{}, {}\n",
       l.name, conv ? "conv3x3" : "dense", l.out, l.in,
       conv ? fmt::format(" on {}x{}", l.px, l.px) : "", l.w_frac, acc_type(l.acc64), l.acc_frac(),
-      acc_blocks(l.acc64, l.block, conv ? "channels" : "inputs"), l.acc_bound, l.acc_lo, l.acc_hi,
-      l.out_frac, qact_name(l.act));
+      acc_blocks(l.acc64, l.block, conv ? "channels" : "inputs") +
+          (l.split ? ", weights split 8 + 8 bits" : ""),
+      l.acc_bound, l.acc_lo, l.acc_hi, l.out_frac, qact_name(l.act));
   s += array("int16_t", prefix + "W", l.w);
   s += array(acc_type(l.acc64), prefix + "B", l.b, l.acc64);
   return static_cast<std::int64_t>(l.w.size() * 2 + l.b.size() * (l.acc64 ? 8 : 4));
@@ -128,7 +133,7 @@ std::string head_call(const QLayer& l, const QShapLayer& sl, const std::string& 
                       const std::string& z) {
   std::string s =
       fmt::format("  target::dense_trace<{}, {}, {}>({}, {}W, {}B, {}, {}, {}, {}, {});\n", l.in,
-                  l.out, acc_args(l.acc64, l.block), in, p, p, l.shift(),
+                  l.out, acc_args(l), in, p, p, l.shift(),
                   is_table(l.act) ? "Act::None" : act_of(l.act), l.acc_frac() - sl.wide_frac, y, z);
   if (l.act == QAct::Tanh)
     s += fmt::format("  target::apply_table<{}>(kTanhTable, {}, {});\n", l.out, y, post);
@@ -264,7 +269,7 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
           "  target::conv3x3<{}, {}, {}, {}, {}, {}, {}>({}, {}Conv{}W, {}Conv{}B, {}, "
           "{}, {});\n",
           c.in, c.out, c.px, c.px, l == 0 ? "true" : "false", l == 0 ? "uint8_t" : "int16_t",
-          acc_args(c.acc64, c.block), in, P, l, P, l, c.shift(), act_of(c.act), outp);
+          acc_args(c), in, P, l, P, l, c.shift(), act_of(c.act), outp);
       in = outp;
     }
   }
@@ -275,8 +280,7 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
     const std::string outp =
         last ? "features" : fmt::format("arena + {}", g.offset.at("ext" + std::to_string(l)));
     s += fmt::format("  target::dense<{}, {}, {}>({}, {}Ext{}W, {}Ext{}B, {}, {}, {});\n", d.in,
-                     d.out, acc_args(d.acc64, d.block), in, P, l, P, l, d.shift(), act_of(d.act),
-                     outp);
+                     d.out, acc_args(d), in, P, l, P, l, d.shift(), act_of(d.act), outp);
     in = outp;
   }
   s += "}\n\n";
@@ -393,8 +397,7 @@ std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& ro
       "}}\n\n}}  // namespace jezero::generated\n",
       m.offset.at("h"), m.offset.at("c"), m.offset.at("gates"), m.offset.at("d0"),
       m.offset.at("d1"), d.hidden, d.hidden, d.features, d.hidden, lstm_args(d), d.features,
-      d.shift(), d0.in, d0.out, acc_args(d0.acc64, d0.block), d0.shift(), d1.in, d1.out,
-      acc_args(d1.acc64, d1.block), d1.shift());
+      d.shift(), d0.in, d0.out, acc_args(d0), d0.shift(), d1.in, d1.out, acc_args(d1), d1.shift());
   return s;
 }
 

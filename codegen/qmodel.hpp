@@ -47,6 +47,9 @@ struct QLayer {
   // input channels, 9 taps each) widened into the int64 accumulator, proved
   // to fit int32 block by block; 0 = int64 for every product.
   int block = 0;
+  // Dense with acc64: each block is summed as 2^8 sum x (w >> 8) + sum x (w & 255),
+  // two int32 sums (target::dot_split), proved block by block.
+  bool split = false;
   std::vector<std::int16_t> w;  // conv [out][in][3][3], dense [out][in]
   std::vector<std::int64_t> b;  // out, at Q(in_frac + w_frac)
   QAct act = QAct::None;

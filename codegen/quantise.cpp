@@ -1,6 +1,7 @@
 #include "codegen/quantise.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -71,18 +72,18 @@ std::int64_t term_hi(std::int64_t w, Range r) { return std::max(w * r.lo, w * r.
 
 // The largest block among `candidates` (descending) such that in every row
 // every block of that many consecutive units (the last one may be shorter)
-// sums to an int32 whatever the partial sum: contrib(row, unit) gives the
-// unit's smallest and largest contribution. 0 when even one unit does not fit.
-template <class F>
+// holds its sums in int32 whatever the partial sum: contrib(row, unit) gives
+// the unit's smallest and largest contribution to each of the block's sums
+// (one, or two for the split weights). 0 when even one unit does not fit.
+template <std::size_t Sums, class F>
 int largest_block(int rows, int units, const std::vector<int>& candidates, F contrib) {
   const auto n = static_cast<std::size_t>(units) + 1;
-  std::vector<std::int64_t> plo(static_cast<std::size_t>(rows) * n, 0), phi(plo.size(), 0);
+  std::vector<std::array<std::int64_t, 2 * Sums>> pre(static_cast<std::size_t>(rows) * n);
   for (int r = 0; r < rows; ++r)
     for (int u = 0; u < units; ++u) {
-      const auto [lo, hi] = contrib(r, u);
+      const std::array<std::int64_t, 2 * Sums> c = contrib(r, u);
       const std::size_t i = static_cast<std::size_t>(r) * n + static_cast<std::size_t>(u);
-      plo[i + 1] = plo[i] + lo;
-      phi[i + 1] = phi[i] + hi;
+      for (std::size_t k = 0; k < 2 * Sums; ++k) pre[i + 1][k] = pre[i][k] + c[k];
     }
   for (int b : candidates) {
     bool ok = true;
@@ -91,12 +92,19 @@ int largest_block(int rows, int units, const std::vector<int>& candidates, F con
         const std::size_t i0 = static_cast<std::size_t>(r) * n + static_cast<std::size_t>(u0);
         const std::size_t i1 =
             static_cast<std::size_t>(r) * n + static_cast<std::size_t>(std::min(units, u0 + b));
-        ok = fits_int32(plo[i1] - plo[i0], phi[i1] - phi[i0]);
+        for (std::size_t k = 0; k < Sums; ++k)
+          ok = ok &&
+               fits_int32(pre[i1][2 * k] - pre[i0][2 * k], pre[i1][2 * k + 1] - pre[i0][2 * k + 1]);
       }
     if (ok) return b;
   }
   return 0;
 }
+
+// Plain int32 blocks shorter than this make a dense layer split its
+// weights instead (target::dot_split: twice the int32 multiply-adds, but
+// blocks of hundreds of inputs).
+constexpr int kMinPlainDenseBlock = 16;
 
 // Block candidates over n units: all of them, then (contiguous inputs, so
 // vectorisable lengths first) multiples of 8 down to 8, then 4, 2, 1; conv
@@ -154,18 +162,32 @@ double prove(QLayer& l, double xmax_q, double in_max_real, const std::vector<dou
                              " times the LeakyReLU slope may exceed 2^62");
   l.acc64 = !fits_int32(l.acc_lo, l.acc_hi);
   l.block = 0;
+  l.split = false;
   if (l.acc64) {
     const bool conv = l.kind == QLayer::Kind::Conv;
     const int unit = conv ? 9 : 1, units = per_out / unit;
-    l.block = largest_block(l.out, units, block_candidates(units, conv), [&](int o, int u) {
+    l.block = largest_block<1>(l.out, units, block_candidates(units, conv), [&](int o, int u) {
       std::int64_t lo = 0, hi = 0;
       for (int t = 0; t < unit; ++t) {
         const std::int64_t w = l.w[static_cast<std::size_t>(o * per_out + u * unit + t)];
         lo += term_lo(w, in);
         hi += term_hi(w, in);
       }
-      return std::pair{lo, hi};
+      return std::array{lo, hi};
     });
+    if (!conv && l.block < kMinPlainDenseBlock && units >= kMinPlainDenseBlock) {
+      // w = 2^8 (w >> 8) + (w & 255): the two sums' blocks.
+      const int split =
+          largest_block<2>(l.out, units, block_candidates(units, false), [&](int o, int u) {
+            const std::int64_t w = l.w[static_cast<std::size_t>(o * per_out + u)];
+            const std::int64_t wh = w >> 8, wl = w & 255;
+            return std::array{term_lo(wh, in), term_hi(wh, in), term_lo(wl, in), term_hi(wl, in)};
+          });
+      if (split > l.block) {
+        l.block = split;
+        l.split = true;
+      }
+    }
   }
   if (out) {
     const bool table = l.act == QAct::Tanh || l.act == QAct::Sigmoid;
@@ -396,13 +418,13 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       if (s.acc_bound >= kTwo62) throw std::runtime_error("range analysis: SHAP multipliers");
       s.acc64 = s.acc_bound >= kTwo31;
       // Blocks of k (rows of W): column i's terms G[a][k] W[k][i], G int16.
-      s.block = s.acc64 ? largest_block(ql.in, ql.out, block_candidates(ql.out, false),
-                                        [&](int i, int kk) {
-                                          const std::int64_t w =
-                                              ql.w[static_cast<std::size_t>(kk * ql.in + i)];
-                                          const Range g{-32768, 32767};
-                                          return std::pair{term_lo(w, g), term_hi(w, g)};
-                                        })
+      s.block = s.acc64 ? largest_block<1>(ql.in, ql.out, block_candidates(ql.out, false),
+                                           [&](int i, int kk) {
+                                             const std::int64_t w =
+                                                 ql.w[static_cast<std::size_t>(kk * ql.in + i)];
+                                             const Range g{-32768, 32767};
+                                             return std::array{term_lo(w, g), term_hi(w, g)};
+                                           })
                         : 0;
       a.tensors.push_back(info("shap.M" + std::to_string(l), q.actions * ql.in, s.m_frac, m_max[l],
                                std::numeric_limits<double>::quiet_NaN()));
@@ -458,19 +480,19 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     d.acc64 = d.acc_bound >= kTwo31;
     // Blocks of W x (x: SHAP, int16) and of R h (h: Q15).
     const Range full{-32768, 32767};
-    d.block_x = d.acc64 ? largest_block(4 * H, F, block_candidates(F, false),
-                                        [&](int g, int i) {
-                                          const std::int64_t w =
-                                              d.w[static_cast<std::size_t>(g * F + i)];
-                                          return std::pair{term_lo(w, full), term_hi(w, full)};
-                                        })
+    d.block_x = d.acc64 ? largest_block<1>(4 * H, F, block_candidates(F, false),
+                                           [&](int g, int i) {
+                                             const std::int64_t w =
+                                                 d.w[static_cast<std::size_t>(g * F + i)];
+                                             return std::array{term_lo(w, full), term_hi(w, full)};
+                                           })
                         : 0;
-    d.block_h = d.acc64 ? largest_block(4 * H, H, block_candidates(H, false),
-                                        [&](int g, int j) {
-                                          const std::int64_t w =
-                                              d.r[static_cast<std::size_t>(g * H + j)];
-                                          return std::pair{term_lo(w, full), term_hi(w, full)};
-                                        })
+    d.block_h = d.acc64 ? largest_block<1>(4 * H, H, block_candidates(H, false),
+                                           [&](int g, int j) {
+                                             const std::int64_t w =
+                                                 d.r[static_cast<std::size_t>(g * H + j)];
+                                             return std::array{term_lo(w, full), term_hi(w, full)};
+                                           })
                         : 0;
   }
   double d1_max = 0.0;

@@ -121,14 +121,42 @@ constexpr Part dot_part(const int16_t* __restrict x, const int16_t* __restrict w
   return s;
 }
 
-// bias + sum_i x[i] w[i], accumulated as AccPlan<Acc, Block> says.
-template <int N, class Acc, int Block>
+// sum_i x[i] w[i] over N inputs as 2^8 sum x (w >> 8) + sum x (w & 255),
+// both in int32 (|w >> 8| <= 128, w & 255 <= 255: the generator proves the
+// block's two sums fit), combined in int64: exact, and twice the int32
+// multiply-adds of a plain block where full-range weights leave plain int32
+// blocks of only a few inputs.
+template <int N>
+constexpr int64_t dot_split(const int16_t* __restrict x, const int16_t* __restrict w) {
+  int32_t hi = 0, lo = 0;
+  for (int i = 0; i < N; ++i) {
+    const auto wh = static_cast<int16_t>(w[i] >> 8);
+    const auto wl = static_cast<int16_t>(w[i] & 255);
+    hi += int32_t{x[i]} * int32_t{wh};
+    lo += int32_t{x[i]} * int32_t{wl};
+  }
+  return int64_t{hi} * 256 + int64_t{lo};
+}
+
+// bias + sum_i x[i] w[i], accumulated as AccPlan<Acc, Block> says; Split:
+// the blocks are dot_split's.
+template <int N, class Acc, int Block, bool Split = false>
 constexpr int64_t dot_acc(const int16_t* __restrict x, const int16_t* __restrict w, Acc bias) {
   if constexpr (AccPlan<Acc, Block>::kBlocked) {
     int64_t acc = bias;
     constexpr int kFull = N / Block, kTail = N % Block;
-    for (int k = 0; k < kFull; ++k) acc += dot_part<Block, int32_t>(x + k * Block, w + k * Block);
-    if constexpr (kTail > 0) acc += dot_part<kTail, int32_t>(x + kFull * Block, w + kFull * Block);
+    for (int k = 0; k < kFull; ++k) {
+      if constexpr (Split)
+        acc += dot_split<Block>(x + k * Block, w + k * Block);
+      else
+        acc += dot_part<Block, int32_t>(x + k * Block, w + k * Block);
+    }
+    if constexpr (kTail > 0) {
+      if constexpr (Split)
+        acc += dot_split<kTail>(x + kFull * Block, w + kFull * Block);
+      else
+        acc += dot_part<kTail, int32_t>(x + kFull * Block, w + kFull * Block);
+    }
     return acc;
   } else {
     return static_cast<int64_t>(bias + dot_part<N, Acc>(x, w));
@@ -207,21 +235,21 @@ void conv3x3(const In* __restrict x, const int16_t* __restrict w, const Acc* __r
 }
 
 // y = requant_act(act, W x + b, shift); W is [Out][In] row-major.
-// Accumulation: AccPlan (Block in inputs).
-template <int In, int Out, class Acc, int Block = 0>
+// Accumulation: AccPlan (Block in inputs), Split as dot_acc.
+template <int In, int Out, class Acc, int Block = 0, bool Split = false>
 void dense(const int16_t* __restrict x, const int16_t* __restrict w, const Acc* __restrict b,
            int shift, Act act, int16_t* __restrict y) {
   for (int o = 0; o < Out; ++o)
-    y[o] = requant_act(act, dot_acc<In, Acc, Block>(x, w + o * In, b[o]), shift);
+    y[o] = requant_act(act, dot_acc<In, Acc, Block, Split>(x, w + o * In, b[o]), shift);
 }
 
 // The same, also keeping the pre-activation wide for DeepSHAP's rescale:
 // z[o] = sat32(round(acc, wide_shift)), at Q(acc frac - wide_shift).
-template <int In, int Out, class Acc, int Block = 0>
+template <int In, int Out, class Acc, int Block = 0, bool Split = false>
 void dense_trace(const int16_t* __restrict x, const int16_t* __restrict w, const Acc* __restrict b,
                  int shift, Act act, int wide_shift, int16_t* __restrict y, int32_t* __restrict z) {
   for (int o = 0; o < Out; ++o) {
-    const int64_t acc = dot_acc<In, Acc, Block>(x, w + o * In, b[o]);
+    const int64_t acc = dot_acc<In, Acc, Block, Split>(x, w + o * In, b[o]);
     y[o] = requant_act(act, acc, shift);
     z[o] = sat32(rshift_round(acc, wide_shift));
   }

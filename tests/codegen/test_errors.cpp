@@ -100,14 +100,20 @@ TEST(Errors, Int32BlocksProved) {
         ++blocked;
         for (int o = 0; o < l->out; ++o)
           for (int u0 = 0; u0 < per_out; u0 += l->block * unit) {
-            std::int64_t bl = 0, bh = 0;
+            // Plain: one sum of x w; split: x (w >> 8) and x (w & 255).
+            std::int64_t bl[2] = {0, 0}, bh[2] = {0, 0};
             for (int i = u0; i < std::min(per_out, u0 + l->block * unit); ++i) {
               const std::int64_t w = l->w[static_cast<std::size_t>(o * per_out + i)];
-              bl += std::min(w * lo, w * hi);
-              bh += std::max(w * lo, w * hi);
+              const std::int64_t part[2] = {l->split ? w >> 8 : w, l->split ? w & 255 : 0};
+              for (int k = 0; k < 2; ++k) {
+                bl[k] += std::min(part[k] * lo, part[k] * hi);
+                bh[k] += std::max(part[k] * lo, part[k] * hi);
+              }
             }
-            ASSERT_GE(bl, -2147483648LL) << l->name << " row " << o << " block at " << u0;
-            ASSERT_LE(bh, 2147483647LL) << l->name << " row " << o << " block at " << u0;
+            for (int k = 0; k < 2; ++k) {
+              ASSERT_GE(bl[k], -2147483648LL) << l->name << " row " << o << " block at " << u0;
+              ASSERT_LE(bh[k], 2147483647LL) << l->name << " row " << o << " block at " << u0;
+            }
           }
       }
       const auto act = l->act == QAct::LeakyRelu ? target::Act::LeakyRelu

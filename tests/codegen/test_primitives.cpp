@@ -304,8 +304,12 @@ TEST(Primitives, DenseAndBackpropAccumulationsAgree) {
   std::vector<std::int16_t> x(In), w(Out * In), g(A * Out);
   std::vector<std::int64_t> b(Out);
   for (int trial = 0; trial < 200; ++trial) {
-    // |w| <= 4095: 16 products of at most 4095 * 32768 fit int32.
-    for (auto& v : w) v = static_cast<std::int16_t>(next() % 8191 - 4095);
+    // |w| <= 4095: 16 products of at most 4095 * 32768 fit int32 (full
+    // range for the split weights, every tenth trial).
+    const bool full = trial % 10 == 9;
+    for (auto& v : w)
+      v = full ? static_cast<std::int16_t>(next() % 65536 - 32768)
+               : static_cast<std::int16_t>(next() % 8191 - 4095);
     for (auto& v : x)
       v = trial < 20 ? static_cast<std::int16_t>(next() % 2 ? 32767 : -32768)
                      : static_cast<std::int16_t>(next() % 65536 - 32768);
@@ -323,8 +327,15 @@ TEST(Primitives, DenseAndBackpropAccumulationsAgree) {
     }
     t::dense<In, Out, std::int64_t>(x.data(), w.data(), b.data(), 18, t::Act::LeakyRelu, y);
     for (int o = 0; o < Out; ++o) ASSERT_EQ(y[o], expect[o]) << trial;
-    t::dense<In, Out, std::int64_t, 16>(x.data(), w.data(), b.data(), 18, t::Act::LeakyRelu, y);
+    if (!full) {
+      t::dense<In, Out, std::int64_t, 16>(x.data(), w.data(), b.data(), 18, t::Act::LeakyRelu, y);
+      for (int o = 0; o < Out; ++o) ASSERT_EQ(y[o], expect[o]) << trial;
+    }
+    // Split weights, blocks of 64 + a tail of 6 (64 * 32768 * 255 < 2^31).
+    t::dense<In, Out, std::int64_t, 64, true>(x.data(), w.data(), b.data(), 18, t::Act::LeakyRelu,
+                                              y);
     for (int o = 0; o < Out; ++o) ASSERT_EQ(y[o], expect[o]) << trial;
+    if (full) continue;  // the plain blocks below need |w| <= 4095
     t::dense_trace<In, Out, std::int64_t, 16>(x.data(), w.data(), b.data(), 18, t::Act::LeakyRelu,
                                               20, y, z);
     for (int o = 0; o < Out; ++o) {

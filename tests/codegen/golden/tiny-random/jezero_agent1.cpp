@@ -39,7 +39,7 @@ const int16_t kA1Conv2W[36] = {
 const int64_t kA1Conv2B[2] = {
     -1044348864LL, 81837776LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q39 in int32 blocks of 2 inputs (|acc| <= 851514309422, partial sums in [-477863606738, 459287065738]), out Q20, leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q39 in int32 blocks of 472 inputs, weights split 8 + 8 bits (|acc| <= 851514309422, partial sums in [-477863606738, 459287065738]), out Q20, leaky_relu
 const int16_t kA1Ext0W[18432] = {
     3790, 6655, 14477, 16767, -9197, -20789, -8436, -9087, -17640, -19095, 6288, -7269,
     -6766, -14146, -3592, -12847, 10371, -10369, 11638, -6646, -1905, 9577, 9885, 14296,
@@ -1611,7 +1611,7 @@ const int64_t kA1Ext2B[16] = {
     -216039744LL, 1126571520LL, -2307443456LL, 454188128LL, -1568957952LL, 2410331136LL, 1990550272LL, -1420222720LL, 2300911872LL, 391290752LL, 1454187776LL, -2433694720LL,
     -820573952LL, -1090676992LL, -793458240LL, 1463621888LL,
 };
-// head0: dense 8x16, w Q17, acc int64_t Q33 in int32 blocks of 2 inputs (|acc| <= 12051225156, partial sums in [-11297042644, 11879227206]), out Q16, leaky_relu
+// head0: dense 8x16, w Q17, acc int64_t Q33 in int32 blocks of 16 inputs, weights split 8 + 8 bits (|acc| <= 12051225156, partial sums in [-11297042644, 11879227206]), out Q16, leaky_relu
 const int16_t kA1Head0W[128] = {
     2962, 22682, 22656, -31388, -15404, 2143, -24872, -27893, 27635, 23359, -7505, 23340,
     -15868, 23588, 11533, 2120, -12602, -25884, -11683, 20286, 22953, 26582, -6110, 2291,
@@ -1757,13 +1757,13 @@ void agent1_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* 
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA1Conv0W, kA1Conv0B, 10, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA1Conv1W, kA1Conv1B, 16, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA1Conv2W, kA1Conv2B, 14, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense<2304, 8, int64_t, 2>(arena + 2304, kA1Ext0W, kA1Ext0B, 19, Act::LeakyRelu, arena + 0);
+  target::dense<2304, 8, int64_t, 472, true>(arena + 2304, kA1Ext0W, kA1Ext0B, 19, Act::LeakyRelu, arena + 0);
   target::dense<8, 8, int64_t, 4>(arena + 0, kA1Ext1W, kA1Ext1B, 19, Act::LeakyRelu, arena + 8);
   target::dense<8, 16, int64_t, 2>(arena + 8, kA1Ext2W, kA1Ext2B, 17, Act::None, features);
 }
 
 void agent1_head(const int16_t* features, int16_t* trace, int32_t* wide) {
-  target::dense_trace<16, 8, int64_t, 2>(features, kA1Head0W, kA1Head0B, 17, Act::LeakyRelu, 3, trace + 0, wide + 0);
+  target::dense_trace<16, 8, int64_t, 16, true>(features, kA1Head0W, kA1Head0B, 17, Act::LeakyRelu, 3, trace + 0, wide + 0);
   target::dense_trace<8, 8, int64_t, 4>(trace + 0, kA1Head1W, kA1Head1B, 15, Act::LeakyRelu, 2, trace + 8, wide + 8);
   target::dense_trace<8, 8, int64_t, 4>(trace + 8, kA1Head2W, kA1Head2B, 16, Act::LeakyRelu, 3, trace + 16, wide + 16);
   target::dense_trace<8, 3, int64_t, 8>(trace + 16, kA1Head3W, kA1Head3B, 21, Act::None, 1, trace + 24, wide + 24);

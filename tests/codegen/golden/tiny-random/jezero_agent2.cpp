@@ -39,7 +39,7 @@ const int16_t kA2Conv2W[36] = {
 const int64_t kA2Conv2B[2] = {
     1664115328LL, -710785728LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 2 inputs (|acc| <= 830288440563, partial sums in [-437343923673, 425488883727]), out Q17, leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 488 inputs, weights split 8 + 8 bits (|acc| <= 830288440563, partial sums in [-437343923673, 425488883727]), out Q17, leaky_relu
 const int16_t kA2Ext0W[18432] = {
     5998, -5840, -19824, -16366, -3637, -19559, 7970, -2231, 16792, -16627, -1723, 9876,
     20104, -18127, -1051, -1039, -6832, 9662, 18995, -65, -19035, -12654, 12553, -12021,
@@ -1611,7 +1611,7 @@ const int64_t kA2Ext2B[16] = {
     -3027319040LL, -732790144LL, 1892992896LL, -656047680LL, -1235225472LL, 2711120896LL, -469822496LL, 994744256LL, 2944260864LL, -1314205696LL, -663046208LL, 1264549888LL,
     -1214958464LL, -929838464LL, 2231337472LL, 1068549440LL,
 };
-// head0: dense 8x16, w Q17, acc int64_t Q33 in int32 blocks of 2 inputs (|acc| <= 10871267503, partial sums in [-10251538669, 9388620310]), out Q17, leaky_relu
+// head0: dense 8x16, w Q17, acc int64_t Q33 in int32 blocks of 16 inputs, weights split 8 + 8 bits (|acc| <= 10871267503, partial sums in [-10251538669, 9388620310]), out Q17, leaky_relu
 const int16_t kA2Head0W[128] = {
     2802, 18457, 1206, 28734, -30691, 21614, -13106, 6922, -11534, 2007, 29193, 4067,
     31100, -23379, 11362, 26536, 4705, 14078, -11146, -26083, -15671, -10347, 26294, -3640,
@@ -1757,13 +1757,13 @@ void agent2_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* 
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA2Conv0W, kA2Conv0B, 10, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA2Conv1W, kA2Conv1B, 16, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA2Conv2W, kA2Conv2B, 17, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense<2304, 8, int64_t, 2>(arena + 2304, kA2Ext0W, kA2Ext0B, 19, Act::LeakyRelu, arena + 0);
+  target::dense<2304, 8, int64_t, 488, true>(arena + 2304, kA2Ext0W, kA2Ext0B, 19, Act::LeakyRelu, arena + 0);
   target::dense<8, 8, int64_t, 4>(arena + 0, kA2Ext1W, kA2Ext1B, 16, Act::LeakyRelu, arena + 8);
   target::dense<8, 16, int64_t, 4>(arena + 8, kA2Ext2W, kA2Ext2B, 17, Act::None, features);
 }
 
 void agent2_head(const int16_t* features, int16_t* trace, int32_t* wide) {
-  target::dense_trace<16, 8, int64_t, 2>(features, kA2Head0W, kA2Head0B, 16, Act::LeakyRelu, 3, trace + 0, wide + 0);
+  target::dense_trace<16, 8, int64_t, 16, true>(features, kA2Head0W, kA2Head0B, 16, Act::LeakyRelu, 3, trace + 0, wide + 0);
   target::dense_trace<8, 8, int64_t, 2>(trace + 0, kA2Head1W, kA2Head1B, 17, Act::LeakyRelu, 3, trace + 8, wide + 8);
   target::dense_trace<8, 8, int64_t, 4>(trace + 8, kA2Head2W, kA2Head2B, 16, Act::LeakyRelu, 2, trace + 16, wide + 16);
   target::dense_trace<8, 3, int64_t, 2>(trace + 16, kA2Head3W, kA2Head3B, 20, Act::None, 2, trace + 24, wide + 24);

@@ -39,7 +39,7 @@ const int16_t kA3Conv2W[36] = {
 const int64_t kA3Conv2B[2] = {
     -3819150336LL, 3646126592LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 2 inputs (|acc| <= 835730701725, partial sums in [-423281460592, 449588193449]), out Q17, leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 480 inputs, weights split 8 + 8 bits (|acc| <= 835730701725, partial sums in [-423281460592, 449588193449]), out Q17, leaky_relu
 const int16_t kA3Ext0W[18432] = {
     634, -15224, 21296, 15076, 14616, 16532, 18675, 6924, 8700, 7451, -15495, 10712,
     -982, 21783, 20690, -6475, -19919, 147, -20730, -10065, -21517, 20745, -3377, 20558,
@@ -1611,7 +1611,7 @@ const int64_t kA3Ext2B[16] = {
     -123410944LL, 196486208LL, -1426817408LL, 1184586112LL, 1412990720LL, -435100960LL, 508177216LL, 741435648LL, 473828896LL, 159652208LL, 56041420LL, 183132128LL,
     152227584LL, -1038875008LL, -1226529408LL, 1102031872LL,
 };
-// head0: dense 8x16, w Q17, acc int64_t Q33 in int32 blocks of 2 inputs (|acc| <= 10983971010, partial sums in [-8938452402, 10984056528]), out Q16, leaky_relu
+// head0: dense 8x16, w Q17, acc int64_t Q33 in int32 blocks of 16 inputs, weights split 8 + 8 bits (|acc| <= 10983971010, partial sums in [-8938452402, 10984056528]), out Q16, leaky_relu
 const int16_t kA3Head0W[128] = {
     -3153, 17866, 23290, -19496, 26988, 13774, 8862, -16616, 5245, 9204, 25073, -6844,
     -20596, 8991, -14189, -4360, -14607, 25817, 1436, 28421, 777, 3957, -6494, 29140,
@@ -1757,13 +1757,13 @@ void agent3_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* 
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA3Conv0W, kA3Conv0B, 11, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA3Conv1W, kA3Conv1B, 14, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA3Conv2W, kA3Conv2B, 18, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense<2304, 8, int64_t, 2>(arena + 2304, kA3Ext0W, kA3Ext0B, 19, Act::LeakyRelu, arena + 0);
+  target::dense<2304, 8, int64_t, 480, true>(arena + 2304, kA3Ext0W, kA3Ext0B, 19, Act::LeakyRelu, arena + 0);
   target::dense<8, 8, int64_t, 4>(arena + 0, kA3Ext1W, kA3Ext1B, 17, Act::LeakyRelu, arena + 8);
   target::dense<8, 16, int64_t, 4>(arena + 8, kA3Ext2W, kA3Ext2B, 16, Act::None, features);
 }
 
 void agent3_head(const int16_t* features, int16_t* trace, int32_t* wide) {
-  target::dense_trace<16, 8, int64_t, 2>(features, kA3Head0W, kA3Head0B, 17, Act::LeakyRelu, 3, trace + 0, wide + 0);
+  target::dense_trace<16, 8, int64_t, 16, true>(features, kA3Head0W, kA3Head0B, 17, Act::LeakyRelu, 3, trace + 0, wide + 0);
   target::dense_trace<8, 8, int64_t, 4>(trace + 0, kA3Head1W, kA3Head1B, 16, Act::LeakyRelu, 3, trace + 8, wide + 8);
   target::dense_trace<8, 8, int64_t, 4>(trace + 8, kA3Head2W, kA3Head2B, 16, Act::LeakyRelu, 2, trace + 16, wide + 16);
   target::dense_trace<8, 3, int64_t, 4>(trace + 16, kA3Head3W, kA3Head3B, 20, Act::None, 2, trace + 24, wide + 24);
