@@ -190,10 +190,11 @@ std::string describe(const FlightPlan& p, const std::string& scenario_label) {
   return fmt::format(
       "simulator, scenario {}: {} initial states (seeds 2^61 + {}..{}), each flown by the "
       "bundle's float agents clean, by the agents under FGSM (eps {} of 255 by state) and by the "
-      "baseline controller (every {}{} step also FGSM-attacked)",
+      "baseline controller ({} also FGSM-attacked)",
       scenario_label, p.initial_states, p.seed,
-      p.seed + static_cast<std::uint64_t>(std::max(1, p.initial_states)) - 1, eps, p.attack_every,
-      p.attack_every == 1 ? "st" : "th");
+      p.seed + static_cast<std::uint64_t>(std::max(1, p.initial_states)) - 1, eps,
+      p.attack_every <= 1 ? std::string("every step")
+                          : fmt::format("every {}th step", p.attack_every));
 }
 
 codegen::Calibration sim_calibration(const sim::Scenario& sc, const std::string& scenario_label,
