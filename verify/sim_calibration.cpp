@@ -210,16 +210,23 @@ codegen::Calibration calibration_from(const std::vector<FlightFrame>& all, const
                                       int frames, const std::string& source) {
   std::vector<codegen::FAgent> agents;
   for (std::size_t k = 0; k < b.agents.size(); ++k) agents.push_back(codegen::float_agent(b, k));
-  std::vector<std::vector<double>> maxima;
-  maxima.reserve(all.size());
-  std::vector<std::size_t> clean, attacked;
+  // The float model of every agent on every pair: most of the calibration's
+  // time, one pair per OpenMP iteration (each writes only its own row).
+  std::vector<std::vector<double>> maxima(all.size());
   Progress progress("calibration ranges", static_cast<std::int64_t>(all.size()), "pairs");
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    maxima.push_back(tensor_maxima(agents, all[i]));
-    (all[i].eps_255 > 0.0 ? attacked : clean).push_back(i);
-    if (i % 256 == 0) progress.update(static_cast<std::int64_t>(i + 1));
+  constexpr std::ptrdiff_t kChunk = 512;
+  const auto n_all = static_cast<std::ptrdiff_t>(all.size());
+  for (std::ptrdiff_t c0 = 0; c0 < n_all; c0 += kChunk) {
+    const std::ptrdiff_t c1 = std::min(n_all, c0 + kChunk);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = c0; i < c1; ++i)
+      maxima[static_cast<std::size_t>(i)] = tensor_maxima(agents, all[static_cast<std::size_t>(i)]);
+    progress.update(c1);
   }
   progress.finish();
+  std::vector<std::size_t> clean, attacked;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    (all[i].eps_255 > 0.0 ? attacked : clean).push_back(i);
 
   codegen::Calibration c;
   const std::size_t n = static_cast<std::size_t>(std::max(0, frames));
