@@ -141,11 +141,6 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
     heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
     backgrounds_.push_back(a.background);
   }
-  const auto chw = static_cast<std::size_t>(3 * px * px);
-  chw_t_.resize(chw);
-  chw_prev_.resize(chw);
-  adv_t_.resize(chw);
-  adv_prev_.resize(chw);
   features_q_.resize(static_cast<std::size_t>(c.features));
   actions_q_.resize(static_cast<std::size_t>(c.actions));
   shap_q_.resize(static_cast<std::size_t>(c.actions * c.features));
@@ -163,31 +158,6 @@ ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vecto
     for (int i = 0; i < F; ++i) s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
   const double p = detector_.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0];
   return {p, p > threshold_};
-}
-
-// FGSM on the float actor of the band (white box), rounded back to the
-// camera's uint8 as the tampered camera of trainer/attack_tamper does.
-void ClosedLoop::fgsm(int agent, double eps_255, std::uint64_t seed, int step) {
-  const int px = lib_.constants().frame_px;
-  nn::frame_hwc_to_chw(frame_t_.data(), px, chw_t_.data());
-  nn::frame_hwc_to_chw(frame_prev_.data(), px, chw_prev_.data());
-  trainer::AttackOptions ao;
-  ao.method = trainer::AttackMethod::kFgsm;
-  ao.eps = eps_255 / 255.0;
-  Rng rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(step) + 1);
-  fgsm_.perturb(actors_.at(static_cast<std::size_t>(agent - 1)), chw_t_.data(), chw_prev_.data(),
-                ao, rng, adv_t_.data(), adv_prev_.data());
-  const int plane = px * px;
-  const auto to_byte = [](float v) {
-    return static_cast<std::uint8_t>(std::clamp(std::lround(v * 255.0f), 0L, 255L));
-  };
-  for (int i = 0; i < plane; ++i)
-    for (int ch = 0; ch < 3; ++ch) {
-      frame_t_[static_cast<std::size_t>(3 * i + ch)] =
-          to_byte(adv_t_[static_cast<std::size_t>(ch * plane + i)]);
-      frame_prev_[static_cast<std::size_t>(3 * i + ch)] =
-          to_byte(adv_prev_[static_cast<std::size_t>(ch * plane + i)]);
-    }
 }
 
 EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
@@ -209,7 +179,10 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
     copy_frame(env_.observation().previous, frame_prev_);
     const int agent = env_.agent();
     if (attack.kind == AttackKind::kFgsm && attack.active())
-      fgsm(agent, attack.eps_255, seed, env_.steps());
+      // FGSM on the float actor of the band (white box), rounded back to the
+      // camera's uint8 as the tampered camera of trainer/attack_tamper does.
+      fgsm_.attack(actors_.at(static_cast<std::size_t>(agent - 1)), attack.eps_255, seed,
+                   env_.steps(), frame_t_.data(), frame_prev_.data());
     else
       attack_frames(attack, seed, env_.steps(), frame_t_, frame_prev_);
     frame_actor_.run(actors_.at(static_cast<std::size_t>(agent - 1)), frame_t_.data(),

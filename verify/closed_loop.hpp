@@ -84,7 +84,6 @@ class ClosedLoop {
     bool attack = false;
   };
   FloatDecision float_detector(int agent, const std::vector<float>& features);
-  void fgsm(int agent, double eps_255, std::uint64_t seed, int step);
 
   sim::LandingEnv env_;
   const FlightLibrary& lib_;
@@ -97,8 +96,7 @@ class ClosedLoop {
   nn::ActionScaling scaling_;
   trainer::FrameActor frame_actor_;
   std::vector<std::uint8_t> frame_t_, frame_prev_;
-  trainer::FrameAttack fgsm_;
-  std::vector<float> chw_t_, chw_prev_, adv_t_, adv_prev_;
+  FgsmFrames fgsm_;  // what the calibration flights attack with too
   std::vector<std::int16_t> features_q_, actions_q_, shap_q_;
 };
 
