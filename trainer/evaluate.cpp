@@ -101,7 +101,9 @@ EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
       {"baseline_success_rate", base_j["success_rate"].get<double>()},
       {"baseline_fuel_used_kg_mean", base_j["all"]["fuel_used_kg"]["mean"].get<double>()},
       {"optimum_fuel_kg_mean", summarize(optimum).mean},
-      {"fuel_minus_optimum_kg_mean", summarize(gap_optimum).mean}};
+      // NaN (null in JSON) when no episode landed: there is no gap to report.
+      {"fuel_minus_optimum_kg_mean", gap_optimum.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                                         : summarize(gap_optimum).mean}};
 
   // DeepSHAP backgrounds: per agent up to background_samples of its feature
   // vectors, evenly spread over what it flew.

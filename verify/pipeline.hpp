@@ -17,11 +17,14 @@ namespace jezero::verify {
 // The pipeline's campaign: small enough that the whole pipeline stays within
 // 10 minutes on the 2-core development machine for the shipped bundle's size
 // (docs/verify.md has the measurement); `jezero verify` runs the big ones.
+// The detectors are compared on every step, as the monitor runs in flight:
+// on every 5th, one attacked flight gave ~190 decisions, too few for the
+// 99.5 % agreement criterion to mean anything (one flip decided it).
 inline CampaignPlan default_pipeline_plan() {
   CampaignPlan p;
   p.episodes = 4;
   p.attacked_episodes = 1;
-  p.detector_every = 5;
+  p.detector_every = 1;
   return p;
 }
 
