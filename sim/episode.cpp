@@ -38,6 +38,8 @@ std::string_view to_string(Outcome o) {
   return "unknown";
 }
 
+bool is_terminal(Outcome o) { return o != Outcome::kRunning && o != Outcome::kTimeLimit; }
+
 int agent_for_altitude(const EpisodeParams& e, double altitude_m) {
   if (altitude_m > e.agent1_above_m) return 1;
   if (altitude_m < e.agent3_below_m) return 3;

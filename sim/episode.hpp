@@ -19,6 +19,10 @@ enum class Outcome {
 
 std::string_view to_string(Outcome o);
 
+// Whether the episode's value ends with it (a crash, a landing...): every
+// end but the time-limit truncation, which a critic bootstraps through.
+bool is_terminal(Outcome o);
+
 // 1 above agent1_above_m, 3 below agent3_below_m, 2 in between (paper Fig. 6).
 int agent_for_altitude(const EpisodeParams& e, double altitude_m);
 

@@ -94,10 +94,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-bool is_terminal(sim::Outcome o) {
-  return o != sim::Outcome::kRunning && o != sim::Outcome::kTimeLimit;
-}
-
 // The frozen extractor's features of an observation, at batch 1.
 class FeatureEncoder {
  public:
@@ -144,23 +140,16 @@ std::vector<std::int64_t> add_demonstrations(ReplayBuffer& rb, const BandData& d
   return cur_ids;
 }
 
-// Behaviour cloning of the baseline on the demonstrations' features.
+// Behaviour cloning of the baseline on the features the replay buffer holds
+// for each step's current frame (ids[i] for d.steps[i]).
 double clone_demonstrator(Sac& sac, const ReplayBuffer& rb, const BandData& d,
                           const std::vector<std::int64_t>& ids, int updates, int batch,
                           nn::Rng& rng) {
-  if (ids.empty() || updates <= 0) return 0.0;
   const int F = rb.raw().features;
-  nn::Mat<float> f(F, batch), y(3, batch);
-  double loss = 0;
-  for (int u = 0; u < updates; ++u) {
-    for (int j = 0; j < batch; ++j) {
-      const auto i = static_cast<std::size_t>(rng.next() % ids.size());
-      std::copy_n(rb.features(ids[i]), F, f.col(j).data());
-      for (int a = 0; a < 3; ++a) y(a, j) = d.steps[i].expert_action[a];
-    }
-    loss = sac.behaviour_clone(f, y);
-  }
-  return loss;
+  nn::Mat<float> features(F, static_cast<Eigen::Index>(ids.size()));
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    std::copy_n(rb.features(ids[i]), F, features.col(static_cast<Eigen::Index>(i)).data());
+  return clone_expert(sac, features, d.steps, updates, batch, rng);
 }
 
 void save_dense(const fs::path& path, const nn::Dense<float>& d) {
@@ -203,20 +192,13 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
   for (int e = 0; e < n; ++e) {
     reset(e);
     std::string outcome;
-    while (true) {
+    while (outcome.empty()) {
       const sim::Observation& o = env.observation();
       run.run(actor, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
       const sim::StepResult& r =
           env.step(Eigen::Vector3d(run.action()[0], run.action()[1], run.action()[2]));
-      if (r.outcome != sim::Outcome::kRunning) {
-        outcome = std::string(sim::to_string(r.outcome));
-        break;
-      }
-      if (r.agent != k) {
-        if (r.agent > k) handed.push_back({env.state(), env.v0_mps()});
-        outcome = r.agent > k ? "handed_over" : "climbed_out";
-        break;
-      }
+      outcome = band_exit(r, k);
+      if (outcome == "handed_over") handed.push_back({env.state(), env.v0_mps()});
     }
     ++outcomes[outcome];
     progress.update(e + 1, nlohmann::json(outcomes).dump());
@@ -451,7 +433,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     t.frame_next = next;
     for (int i = 0; i < 3; ++i) t.action[i] = a[i];
     t.reward = static_cast<float>(r.reward.total());
-    t.terminal = is_terminal(r.outcome);
+    t.terminal = sim::is_terminal(r.outcome);
     rb.add(t);
     ep_return += r.reward.total();
     ++ep_steps;

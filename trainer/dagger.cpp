@@ -6,7 +6,6 @@
 #include <numeric>
 
 #include "common/progress.hpp"
-#include "trainer/state_encoding.hpp"
 #include "trainer/vision_policy.hpp"
 
 namespace jezero::trainer {
@@ -59,43 +58,19 @@ OnPolicyFlights fly_and_label(sim::LandingEnv& env, int k, nn::Actor<float>& act
     std::int32_t prev = data.frames.add_frame(o0.previous.ptr<std::uint8_t>());
     std::int32_t cur = data.frames.add_frame(o0.current.ptr<std::uint8_t>());
     std::string outcome;
-    while (true) {
+    while (outcome.empty()) {
       const sim::LanderState s = env.state();
-      float targets[kEstimatorTargets];
-      encode_estimator_targets(sc, k, s, env.v0_mps(), targets);
-      data.frames.add_sample(cur, prev, targets);
-
       const sim::Observation& o = env.observation();
       run.run(actor, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
       const Eigen::Vector3d label = expert.action(s, env.v0_mps()).cwiseMax(-1).cwiseMin(1);
       Eigen::Vector3d a(run.action()[0], run.action()[1], run.action()[2]);
       if (rng.uniform() < expert_share) a = label;
       const sim::StepResult& r = env.step(a);
-
-      DemoStep d;
-      d.cur = cur;
-      d.prev = prev;
-      d.next = data.frames.add_frame(env.observation().current.ptr<std::uint8_t>());
-      encode_critic_state(sc, k, s, env.v0_mps(), d.state);
-      encode_critic_state(sc, k, env.state(), env.v0_mps(), d.next_state);
-      for (int i = 0; i < 3; ++i) {
-        d.action[i] = static_cast<float>(a[i]);
-        d.expert_action[i] = static_cast<float>(label[i]);
-      }
-      d.reward = static_cast<float>(r.reward.total());
-      d.terminal = r.outcome != sim::Outcome::kRunning && r.outcome != sim::Outcome::kTimeLimit;
-      data.steps.push_back(d);
+      const std::int32_t next = record_step(data, env, k, s, cur, prev, a, label, r);
       ++out.steps;
       prev = cur;
-      cur = d.next;
-      if (r.outcome != sim::Outcome::kRunning) {
-        outcome = std::string(sim::to_string(r.outcome));
-        break;
-      }
-      if (r.agent != k) {
-        outcome = r.agent > k ? "handed_over" : "climbed_out";
-        break;
-      }
+      cur = next;
+      outcome = band_exit(r, k);
     }
     ++out.outcomes[outcome];
     progress.update(e + 1, fmt::format("{} samples, {} handed over", out.steps,

@@ -39,6 +39,36 @@ BandData load_band(std::istream& in) {
   return b;
 }
 
+std::int32_t record_step(BandData& data, const sim::LandingEnv& env, int k,
+                         const sim::LanderState& before, std::int32_t cur, std::int32_t prev,
+                         const Eigen::Vector3d& action, const Eigen::Vector3d& expert,
+                         const sim::StepResult& r) {
+  const sim::Scenario& sc = env.scenario();
+  float targets[kEstimatorTargets];
+  encode_estimator_targets(sc, k, before, env.v0_mps(), targets);
+  data.frames.add_sample(cur, prev, targets);
+  DemoStep d;
+  d.cur = cur;
+  d.prev = prev;
+  d.next = data.frames.add_frame(env.observation().current.ptr<std::uint8_t>());
+  encode_critic_state(sc, k, before, env.v0_mps(), d.state);
+  encode_critic_state(sc, k, env.state(), env.v0_mps(), d.next_state);
+  for (int i = 0; i < 3; ++i) {
+    d.action[i] = static_cast<float>(action[i]);
+    d.expert_action[i] = static_cast<float>(expert[i]);
+  }
+  d.reward = static_cast<float>(r.reward.total());
+  d.terminal = sim::is_terminal(r.outcome);
+  data.steps.push_back(d);
+  return d.next;
+}
+
+std::string band_exit(const sim::StepResult& r, int k) {
+  if (r.outcome != sim::Outcome::kRunning) return std::string(sim::to_string(r.outcome));
+  if (r.agent != k) return r.agent > k ? "handed_over" : "climbed_out";
+  return "";
+}
+
 std::vector<BandData> collect_demonstrations(sim::LandingEnv& env, int episodes, double noise,
                                              std::uint64_t seed) {
   const sim::Scenario& sc = env.scenario();
@@ -66,31 +96,14 @@ std::vector<BandData> collect_demonstrations(sim::LandingEnv& env, int episodes,
         cur = bd.frames.add_frame(env.observation().current.ptr<std::uint8_t>());
         band = k;
       }
-      float targets[kEstimatorTargets];
-      encode_estimator_targets(sc, k, s, env.v0_mps(), targets);
-      bd.frames.add_sample(cur, prev, targets);
-
       for (int i = 0; i < 3; ++i) n[i] = keep * n[i] + fresh * noise * rng.normal();
       const Eigen::Vector3d expert = baseline.action(s, env.v0_mps()).cwiseMax(-1).cwiseMin(1);
       const Eigen::Vector3d a = (expert + n).cwiseMax(-1).cwiseMin(1);
       const sim::StepResult& r = env.step(a);
       ++steps;
-
-      DemoStep d;
-      d.cur = cur;
-      d.prev = prev;
-      d.next = bd.frames.add_frame(env.observation().current.ptr<std::uint8_t>());
-      encode_critic_state(sc, k, s, env.v0_mps(), d.state);
-      encode_critic_state(sc, k, env.state(), env.v0_mps(), d.next_state);
-      for (int i = 0; i < 3; ++i) {
-        d.action[i] = static_cast<float>(a[i]);
-        d.expert_action[i] = static_cast<float>(expert[i]);
-      }
-      d.reward = static_cast<float>(r.reward.total());
-      d.terminal = r.outcome != sim::Outcome::kRunning && r.outcome != sim::Outcome::kTimeLimit;
-      bd.steps.push_back(d);
+      const std::int32_t next = record_step(bd, env, k, s, cur, prev, a, expert, r);
       prev = cur;
-      cur = d.next;
+      cur = next;
       if (r.agent != k) band = 0;  // left the band: the next step opens a new segment
     }
     progress.update(e + 1, fmt::format("{} steps", steps));

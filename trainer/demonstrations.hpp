@@ -6,6 +6,7 @@
 #include <istream>
 #include <memory>
 #include <ostream>
+#include <string>
 #include <vector>
 
 #include "sim/landing_env.hpp"
@@ -40,6 +41,19 @@ struct BandData {
 // archive format (trainer/archive.hpp).
 void save_band(std::ostream& o, const BandData& b);
 BandData load_band(std::istream& in);
+
+// Stores the step just flown in band k from `before` with observation
+// (cur, prev) into `data`: the estimator sample of `before`, the new current
+// frame, and a DemoStep with `action` as flown and the baseline's own
+// `expert`. Returns the new frame's index (the next step's cur).
+std::int32_t record_step(BandData& data, const sim::LandingEnv& env, int k,
+                         const sim::LanderState& before, std::int32_t cur, std::int32_t prev,
+                         const Eigen::Vector3d& action, const Eigen::Vector3d& expert,
+                         const sim::StepResult& r);
+
+// How a flight of band k ended at step result r ("handed_over",
+// "climbed_out" or the outcome's name), or "" while it goes on in the band.
+std::string band_exit(const sim::StepResult& r, int k);
 
 // Flies `episodes` episodes (seeds derived from `seed`) with the baseline
 // plus AR(1) noise of std `noise` on the normalised action; returns one
