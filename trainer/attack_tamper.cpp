@@ -1,25 +1,8 @@
 #include "trainer/attack_tamper.hpp"
 
-#include <cmath>
-
 #include "nn/frame_input.hpp"
 
 namespace jezero::trainer {
-
-namespace {
-
-// CHW floats in [0, 1] back into the camera's HWC uint8, rounded.
-void chw_to_frame(const float* chw, int px, std::uint8_t* hwc) {
-  const int plane = px * px;
-  for (int i = 0; i < plane; ++i) {
-    for (int c = 0; c < 3; ++c) {
-      const float v = std::round(chw[c * plane + i] * 255.0f);
-      hwc[3 * i + c] = static_cast<std::uint8_t>(v < 0.0f ? 0.0f : (v > 255.0f ? 255.0f : v));
-    }
-  }
-}
-
-}  // namespace
 
 AttackTamper::AttackTamper(std::vector<nn::Actor<float>>& actors, int px, AttackOptions options,
                            sim::TamperWindow window, std::uint64_t seed)
@@ -52,8 +35,8 @@ void AttackTamper::tamper(const sim::LandingEnv& env, const sim::Observation& tr
   attack_.perturb(actor, t_.data(), prev_.data(), options_, rng_, adv_t_.data(), adv_prev_.data());
   shift_sum_ += attack_.last_action_shift();
   ++frames_;
-  chw_to_frame(adv_t_.data(), px_, seen.current.ptr<std::uint8_t>());
-  chw_to_frame(adv_prev_.data(), px_, seen.previous.ptr<std::uint8_t>());
+  nn::frame_chw_to_hwc(adv_t_.data(), px_, seen.current.ptr<std::uint8_t>());
+  nn::frame_chw_to_hwc(adv_prev_.data(), px_, seen.previous.ptr<std::uint8_t>());
 }
 
 }  // namespace jezero::trainer

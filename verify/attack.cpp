@@ -72,15 +72,8 @@ void FgsmFrames::attack(nn::Actor<float>& actor, double eps_255, std::uint64_t s
   ao.eps = eps_255 / 255.0;
   Rng rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(step) + 1);
   fgsm_.perturb(actor, chw_t_.data(), chw_prev_.data(), ao, rng, adv_t_.data(), adv_prev_.data());
-  const int plane = px_ * px_;
-  const auto to_byte = [](float v) {
-    return static_cast<std::uint8_t>(std::clamp(std::lround(v * 255.0f), 0L, 255L));
-  };
-  for (int i = 0; i < plane; ++i)
-    for (int ch = 0; ch < 3; ++ch) {
-      frame_t[3 * i + ch] = to_byte(adv_t_[static_cast<std::size_t>(ch * plane + i)]);
-      frame_prev[3 * i + ch] = to_byte(adv_prev_[static_cast<std::size_t>(ch * plane + i)]);
-    }
+  nn::frame_chw_to_hwc(adv_t_.data(), px_, frame_t);
+  nn::frame_chw_to_hwc(adv_prev_.data(), px_, frame_prev);
 }
 
 }  // namespace jezero::verify

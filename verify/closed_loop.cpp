@@ -12,14 +12,10 @@
 #include "nn/deepshap.hpp"
 #include "nn/export.hpp"
 #include "nn/frame_input.hpp"
+#include "verify/camera_frame.hpp"
 
 namespace jezero::verify {
 namespace {
-
-void copy_frame(const cv::Mat& m, std::vector<std::uint8_t>& out) {
-  if (!m.isContinuous() || m.type() != CV_8UC3) throw std::runtime_error("camera frame layout");
-  out.assign(m.data, m.data + m.total() * m.elemSize());
-}
 
 // The altitude the flight computer is given, in whole cm (floor): the
 // generated switch (agent k at or above its floor) then picks the band the

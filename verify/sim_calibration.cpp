@@ -18,14 +18,10 @@
 #include "sim/terrain.hpp"
 #include "trainer/vision_policy.hpp"
 #include "verify/attack.hpp"
+#include "verify/camera_frame.hpp"
 
 namespace jezero::verify {
 namespace {
-
-void copy_frame(const cv::Mat& m, std::vector<std::uint8_t>& out) {
-  if (!m.isContinuous() || m.type() != CV_8UC3) throw std::runtime_error("camera frame layout");
-  out.assign(m.data, m.data + m.total() * m.elemSize());
-}
 
 struct Flyer {
   sim::LandingEnv env;
