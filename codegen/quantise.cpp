@@ -15,12 +15,12 @@ namespace jezero::codegen {
 namespace {
 
 constexpr double kTwo31 = 2147483648.0;
+constexpr double kTwo62 = 4611686018427387904.0;
 
 // A tensor's proved range in LSBs (lo <= 0 <= hi).
 struct Range {
   std::int64_t lo = 0, hi = 0;
 };
-constexpr double kTwo62 = 4611686018427387904.0;
 
 std::int16_t q16(double v, int frac) {
   const double s = std::round(std::ldexp(v, frac));
@@ -119,6 +119,16 @@ std::vector<int> block_candidates(int n, bool every_count) {
   for (int b : {4, 2, 1})
     if (b < n) c.push_back(b);
   return c;
+}
+
+// The int32 block (as largest_block) of a plain dot product over `units`
+// inputs spanning `in`, with weight(row, unit) in LSBs.
+template <class Weight>
+int plain_block(int rows, int units, Range in, Weight weight) {
+  return largest_block<1>(rows, units, block_candidates(units, false), [&](int r, int u) {
+    const std::int64_t w = weight(r, u);
+    return std::array{term_lo(w, in), term_hi(w, in)};
+  });
 }
 
 // Proves the accumulator of `l` (inputs at most xmax_q LSBs in magnitude,
@@ -316,7 +326,6 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       feats.push_back(t.features());
     }
     // Layers, formats, proofs. Frames are uint8 (0..255 LSBs, real 0..1).
-    const double headroom = std::ldexp(1.0, opt.headroom_bits);
     int in_frac = 0;
     double xmax_q = 255.0, in_real = 1.0;
     Range range{0, 255};  // LSBs of the layer's input, exactly
@@ -324,7 +333,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       const FConv& c = fa.conv[l];
       const double scale = l == 0 ? 1.0 / 255.0 : 1.0;
       QLayer ql = make_layer(QLayer::Kind::Conv, "conv" + std::to_string(l), c.cin, c.cout, c.px,
-                             c.w, c.b, QAct::LeakyRelu, in_frac, conv_max[l] * headroom, scale);
+                             c.w, c.b, QAct::LeakyRelu, in_frac, conv_max[l], scale);
       // Real inputs are in [0, 1] for conv0 (bytes / 255), as the weights are scaled.
       const double interval = prove(ql, xmax_q, in_real, c.w, c.b, range, &range);
       a.tensors.push_back(
@@ -337,7 +346,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     for (std::size_t l = 0; l < fa.extractor.size(); ++l) {
       const FDense& d = fa.extractor[l];
       QLayer ql = make_layer(QLayer::Kind::Dense, "extractor" + std::to_string(l), d.in, d.out, 0,
-                             d.w, d.b, d.act, in_frac, ext_max[l] * headroom);
+                             d.w, d.b, d.act, in_frac, ext_max[l]);
       const double interval = prove(ql, xmax_q, in_real, d.w, d.b, range, &range);
       a.tensors.push_back(info(ql.name, d.out, ql.out_frac, ext_max[l], interval));
       in_real = std::min(interval, format_max(ql.out_frac));
@@ -349,7 +358,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     for (std::size_t l = 0; l < fa.head.size(); ++l) {
       const FDense& d = fa.head[l];
       QLayer ql = make_layer(QLayer::Kind::Dense, "head" + std::to_string(l), d.in, d.out, 0, d.w,
-                             d.b, d.act, in_frac, head_max[l] * headroom);
+                             d.b, d.act, in_frac, head_max[l]);
       const double interval = prove(ql, xmax_q, in_real, d.w, d.b, range, &range);
       a.tensors.push_back(info(ql.name, d.out, ql.out_frac, head_max[l], interval));
       const bool table = d.act == QAct::Tanh || d.act == QAct::Sigmoid;
@@ -418,13 +427,10 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       if (s.acc_bound >= kTwo62) throw std::runtime_error("range analysis: SHAP multipliers");
       s.acc64 = s.acc_bound >= kTwo31;
       // Blocks of k (rows of W): column i's terms G[a][k] W[k][i], G int16.
-      s.block = s.acc64 ? largest_block<1>(ql.in, ql.out, block_candidates(ql.out, false),
-                                           [&](int i, int kk) {
-                                             const std::int64_t w =
-                                                 ql.w[static_cast<std::size_t>(kk * ql.in + i)];
-                                             const Range g{-32768, 32767};
-                                             return std::array{term_lo(w, g), term_hi(w, g)};
-                                           })
+      s.block = s.acc64 ? plain_block(ql.in, ql.out, Range{-32768, 32767},
+                                      [&](int i, int kk) {
+                                        return ql.w[static_cast<std::size_t>(kk * ql.in + i)];
+                                      })
                         : 0;
       a.tensors.push_back(info("shap.M" + std::to_string(l), q.actions * ql.in, s.m_frac, m_max[l],
                                std::numeric_limits<double>::quiet_NaN()));
@@ -480,20 +486,16 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     d.acc64 = d.acc_bound >= kTwo31;
     // Blocks of W x (x: SHAP, int16) and of R h (h: Q15).
     const Range full{-32768, 32767};
-    d.block_x = d.acc64 ? largest_block<1>(4 * H, F, block_candidates(F, false),
-                                           [&](int g, int i) {
-                                             const std::int64_t w =
-                                                 d.w[static_cast<std::size_t>(g * F + i)];
-                                             return std::array{term_lo(w, full), term_hi(w, full)};
-                                           })
-                        : 0;
-    d.block_h = d.acc64 ? largest_block<1>(4 * H, H, block_candidates(H, false),
-                                           [&](int g, int j) {
-                                             const std::int64_t w =
-                                                 d.r[static_cast<std::size_t>(g * H + j)];
-                                             return std::array{term_lo(w, full), term_hi(w, full)};
-                                           })
-                        : 0;
+    d.block_x =
+        d.acc64
+            ? plain_block(4 * H, F, full,
+                          [&](int g, int i) { return d.w[static_cast<std::size_t>(g * F + i)]; })
+            : 0;
+    d.block_h =
+        d.acc64
+            ? plain_block(4 * H, H, full,
+                          [&](int g, int j) { return d.r[static_cast<std::size_t>(g * H + j)]; })
+            : 0;
   }
   double d1_max = 0.0;
   std::vector<double> d1;

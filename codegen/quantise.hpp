@@ -21,11 +21,6 @@ struct FramePair {
 
 struct QuantiseOptions {
   int shap_frames = 64;  // calibration frames per agent that also calibrate DeepSHAP
-  // Integer bits of headroom over the calibration maxima of the agents'
-  // calibrated int16 tensors (conv, extractor and head outputs). 0: the
-  // calibration holds the maxima of the agents' own flights, and the closed
-  // loop saturates nowhere while a bit costs resolution (docs/verify.md).
-  int headroom_bits = 0;
 };
 
 struct Quantised {
