@@ -195,10 +195,12 @@ VerifyReport make_report(const ReportContext& ctx, const std::vector<EpisodeResu
       "{} initial states from seed {} flown by the float networks and by the generated "
       "fixed-point code; the first {} again under attack ({}, eps {} /255 in turn). "
       "Both controllers run on every step on the same frames; the pilot's action flies; the "
-      "two detectors are compared on every {}. step.\n\n",
+      "two detectors are compared on {}.\n\n",
       ctx.plan.episodes, ctx.plan.first_seed, ctx.plan.attacked_episodes,
       rep.json["attack_note"].get<std::string>(), nlohmann::json(ctx.plan.eps_255).dump(),
-      ctx.plan.detector_every);
+      ctx.plan.detector_every <= 1 ? std::string("every step")
+                                   : fmt::format("steps 0, {}, {}, ...", ctx.plan.detector_every,
+                                                 2 * ctx.plan.detector_every));
   m += "## Pass criteria\n\n| criterion | value | limit | result |\n|---|---|---|---|\n";
   for (const auto& c : rep.criteria)
     m += fmt::format("| {} (`{}`) | {} | {} | {} |\n", c.what, c.name, num(c.value), num(c.limit),
