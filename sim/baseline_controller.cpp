@@ -8,7 +8,13 @@ BaselineController::BaselineController(const Scenario& scenario, const Dynamics&
     : scenario_(scenario), dynamics_(dynamics) {}
 
 Eigen::Vector3d BaselineController::thrust(const LanderState& s, double v0) const {
-  const Eigen::Vector3d vt = steady_target_velocity(scenario_.reward, s.p_m, v0);
+  // The field's direction at a point k times further out laterally: the
+  // lander then closes its lateral offset faster than its height, which keeps
+  // the landing site in the nadir camera's view (docs/simulator.md).
+  const double k =
+      s.p_m.z() > scenario_.reward.field_switch_alt_m ? scenario_.baseline.lateral_gain : 1.0;
+  const Eigen::Vector3d p_field(k * s.p_m.x(), k * s.p_m.y(), s.p_m.z());
+  const Eigen::Vector3d vt = steady_target_velocity(scenario_.reward, p_field, v0);
   const Eigen::Vector3d drag = dynamics_.drag(s.v_mps, s.p_m.z(), nullptr);
   const Eigen::Vector3d accel = (vt - s.v_mps) / scenario_.baseline.velocity_time_constant_s +
                                 Eigen::Vector3d(0, 0, dynamics_.lander().gravity_mps2);

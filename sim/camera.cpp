@@ -233,6 +233,8 @@ struct Camera::Impl {
       glUniform2f(uniform("u_shadow"), static_cast<float>(-std::sin(kSunAz)),
                   static_cast<float>(-std::cos(kSunAz)));
       glUniform1f(uniform("u_noise_amp"), static_cast<float>(kNoiseAmp));
+      glUniform2f(uniform("u_mark"), static_cast<float>(d.marker_contrast),
+                  static_cast<float>(std::max(d.marker_radius_m, 1e-3)));
       // Layer rotations break the alignment of the two lattices with the axes.
       const auto layer = [&](const char* name, double period, double angle_deg) {
         const double r = angle_deg * std::numbers::pi / 180.0;
@@ -464,6 +466,7 @@ struct Camera::Impl {
     glUniform2f(loc("u_cell_frac"), static_cast<float>(ox / kBoulderCell - cx),
                 static_cast<float>(oy / kBoulderCell - cy));
     glUniform1f(loc("u_px_m"), static_cast<float>(px_m));
+    glUniform2f(loc("u_origin"), static_cast<float>(ox), static_cast<float>(oy));
     // Nadir view: one pixel footprint for the whole frame, so each texture is
     // sampled bilinearly from one mip level chosen here (per-pixel trilinear
     // filtering costs llvmpipe several times more).

@@ -33,7 +33,7 @@ void main() {
 // then world-anchored detail below the grid scale: two tileable fBm fetches
 // (each from the mip level whose texels match this frame's pixels, so
 // octaves finer than a pixel fade to their mean and nothing aliases) and a seeded boulder field
-// (one candidate per cell) with shadows. camera.cpp prepends "#version 330 core" and the #defines
+// (one candidate per cell) with shadows, and the landing-site rings. camera.cpp prepends "#version 330 core" and the #defines
 // DETAIL (ground noise) and BOULDERS: llvmpipe runs both sides of every branch, so the variants are
 // separate programs and each frame uses the one it needs.
 inline constexpr const char* kFragment = R"(
@@ -59,6 +59,8 @@ uniform uint u_seed;
 uniform float u_px_m;          // m, ground width of one render pixel
 uniform vec3 u_sun;            // unit vector towards the sun
 uniform vec2 u_shadow;         // unit horizontal vector away from the sun
+uniform vec2 u_origin;         // m, world xy of local (0, 0); the target is at the world origin
+uniform vec2 u_mark;           // landing-site rings: contrast, fade-out radius (m)
 out vec4 frag;
 
 uint pcg(uint v) {
@@ -77,6 +79,16 @@ void main() {
 #ifdef DETAIL
   float n = texture(u_noise1, u_o1 + u_n1 * v_local).r + texture(u_noise2, u_o2 + u_n2 * v_local).r;
   rgb *= 1.0 + u_noise_amp * (n - 2.0 * u_noise_mean);
+  // Landing-site rings, one per octave of distance (bright at r = 2^k m), and
+  // a slower tint cycle (a factor of 16 in r) so that views an octave apart
+  // differ. Rings narrower than about two render pixels fade to their mean
+  // (no aliasing near the centre), and all of them beyond u_mark.y.
+  float mr = max(length(u_origin + v_local), 0.01);
+  float mu = log2(mr);
+  float mfade = clamp(0.35 * mr / u_px_m - 1.0, 0.0, 1.0) * clamp(4.0 - 4.0 * mr / u_mark.y, 0.0, 1.0);
+  float ring = u_mark.x * mfade * cos(6.2831853 * mu);
+  float tint = 0.5 * u_mark.x * mfade * sin(1.5707963 * mu);
+  rgb *= vec3(1.0 + ring + tint, 1.0 + ring, 1.0 + ring - tint);
 #endif
 #ifdef BOULDERS
   vec2 cf = u_cell_frac + v_local / u_cell;

@@ -217,6 +217,8 @@ void read_terrain(Section s, TerrainParams& p, const std::filesystem::path& dir)
   }
   p.crater_power_law = s.number("crater_power_law", 0.1, 10.0);
   p.boulder_density_per_km2 = s.number("boulder_density_per_km2", 0.0, 1e6);
+  p.marker_contrast = s.number("marker_contrast", 0.0, 0.9);
+  p.marker_radius_m = s.number("marker_radius_m", 0.0, 1e6);
   p.rim_height_m = s.number("rim_height_m", 0.0, 1e4);
   p.delta_height_m = s.number("delta_height_m", 0.0, 1e4);
   s.finish();
@@ -274,6 +276,7 @@ void read_episode(Section s, EpisodeParams& p) {
 
 void read_baseline(Section s, BaselineParams& p) {
   p.velocity_time_constant_s = s.number("velocity_time_constant_s", 1e-3, 1e3);
+  p.lateral_gain = s.number("lateral_gain", 1.0, 100.0);
   s.finish();
 }
 

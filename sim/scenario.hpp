@@ -52,6 +52,8 @@ struct TerrainParams {
   double crater_max_diameter_m{};    // m
   double crater_power_law{};         // cumulative N(>D) ~ D^-k
   double boulder_density_per_km2{};  // boulders per km^2
+  double marker_contrast{};          // landing-site rings' albedo amplitude (0: none)
+  double marker_radius_m{};          // m, radius by which the rings have faded out
   double rim_height_m{};             // m, height of the Jezero crater rim west of the site
   double delta_height_m{};           // m, height of the delta fan
 };
@@ -97,6 +99,10 @@ struct EpisodeParams {
 
 struct BaselineParams {
   double velocity_time_constant_s{};  // s, first-order velocity loop towards v_target
+  // Scales the horizontal offset the field is evaluated at above the field
+  // switch altitude: 1 is Eq. 16's straight line; k > 1 closes the lateral
+  // offset first (d ~ height^k), so the target enters the nadir view early.
+  double lateral_gain{};
 };
 
 // Widths of the paper's networks (Sec. 3.2.1, Fig. 4, 5, 8); the paper leaves

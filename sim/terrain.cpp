@@ -29,7 +29,8 @@ Terrain Terrain::from_grid(TerrainGrid grid, SurfaceDetail detail) {
 Terrain Terrain::from_scenario(const Scenario& s) {
   const TerrainParams& p = s.terrain;
   if (p.source == "synthetic") return synthetic(p);
-  const SurfaceDetail detail{true, p.seed, p.boulder_density_per_km2};
+  const SurfaceDetail detail{true, p.seed, p.boulder_density_per_km2, p.marker_contrast,
+                             p.marker_radius_m};
   const std::filesystem::path file = p.source;
   if (!std::filesystem::exists(file)) {
     throw InputError(file.string(), "",

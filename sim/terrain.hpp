@@ -21,6 +21,11 @@ struct SurfaceDetail {
   bool enabled{};                    // false: only the grid colours (tests of geometry)
   std::uint64_t seed{};              // fixes the noise and the boulder field
   double boulder_density_per_km2{};  // boulders per km^2
+  // The landing-site mark (docs/terrain-and-camera.md): albedo rings at
+  // radii 2^k m around the target, so the site is recognisable at every
+  // altitude. Contrast 0 draws none.
+  double marker_contrast{};  // relative albedo amplitude of the rings
+  double marker_radius_m{};  // m, the rings fade out by this radius
 };
 
 // The grid: posts at x0 + i * spacing (i < nx), y0 + j * spacing (j < ny);

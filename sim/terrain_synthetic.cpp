@@ -144,7 +144,8 @@ Terrain Terrain::synthetic(const TerrainParams& p) {
   }
   g.rgba.assign(4 * n, 255);
   surface::paint(g, seed, albedo);
-  return from_grid(std::move(g), SurfaceDetail{true, seed, p.boulder_density_per_km2});
+  return from_grid(std::move(g), SurfaceDetail{true, seed, p.boulder_density_per_km2,
+                                               p.marker_contrast, p.marker_radius_m});
 }
 
 }  // namespace jezero::sim

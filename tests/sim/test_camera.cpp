@@ -101,6 +101,47 @@ TEST(Camera, MarkerAppearsWherePinholePutsItAt50m) {
   expect_marker_where_pinhole_puts_it(50.0, 100.0, 0.5, -12.0, -6.0, -9.0, -5.0, 3.0, 2.0);
 }
 
+// Flat grey ground with the procedural detail on; `contrast` sets the
+// landing-site rings (0: none).
+Terrain ringed_terrain(double contrast) {
+  Terrain flat = marker_terrain(400.0, 4.0, 0.0, -1.0, 0.0, -1.0);
+  TerrainGrid g = flat.grid();
+  return Terrain::from_grid(std::move(g), SurfaceDetail{true, 5, 0.0, contrast, 3000.0});
+}
+
+TEST(Camera, LandingSiteRingsAreBrightAtPowersOfTwoMetres) {
+  // At 100 m one output pixel is 4.29 m; pixel (row 11, column 19) is
+  // centred 32.3 m from the target (log2 r = 5.0: a bright ring), column 22
+  // 45.1 m (log2 r = 5.5: between rings). Green carries no tint.
+  Camera plain(camera_params(), ringed_terrain(0.0));
+  Camera ringed(camera_params(), ringed_terrain(0.3));
+  cv::Mat a, b;
+  plain.render({0.0, 0.0, 100.0}, a);
+  ringed.render({0.0, 0.0, 100.0}, b);
+  const auto ratio = [&](int row, int col) {
+    return static_cast<double>(b.at<cv::Vec3b>(row, col)[1]) / a.at<cv::Vec3b>(row, col)[1];
+  };
+  EXPECT_GT(ratio(11, 19), 1.15);
+  EXPECT_LT(ratio(11, 22), 0.85);
+  // The rings are centred on the target: the same radius west of it agrees.
+  EXPECT_NEAR(ratio(11, 4), ratio(11, 19), 0.08);
+}
+
+TEST(Camera, LandingSiteRingsFinerThanAPixelFadeToTheMean) {
+  // Within a few pixels of the target the rings are narrower than a pixel:
+  // drawn, they would alias into noise, so there the view is unchanged.
+  Camera plain(camera_params(), ringed_terrain(0.0));
+  Camera ringed(camera_params(), ringed_terrain(0.3));
+  cv::Mat a, b;
+  plain.render({0.0, 0.0, 100.0}, a);
+  ringed.render({0.0, 0.0, 100.0}, b);
+  for (int row = 11; row <= 12; ++row) {
+    for (int col = 11; col <= 12; ++col) {
+      EXPECT_EQ(a.at<cv::Vec3b>(row, col), b.at<cv::Vec3b>(row, col)) << row << " " << col;
+    }
+  }
+}
+
 TEST(Camera, FootprintIsTwiceAltitudeTimesHalfSensorOverFocal) {
   const Terrain t = marker_terrain(100.0, 10.0, 0.0, 0.0, 0.0, 0.0);
   const Camera cam(camera_params(), t);
@@ -196,7 +237,7 @@ TEST_F(ShippedCamera, GoldenFrame) {
   cv::Mat img;
   cam.render({250.0, -120.0, 1200.0}, img);
   EXPECT_EQ(sha256_hex(bytes(img)),
-            "d1883d4fdfb99d9623aa7a73a6c4f1230831b81d756cc7cc2363ba6b9ab9630c");
+            "9ed95a554ed466d5ea0c16d0d121224f0528ed88c2764f0f58a213a30b741532");
 }
 
 TEST_F(ShippedCamera, DetailIsVisibleAndMovesWithTheGroundNearTheSurface) {

@@ -158,5 +158,40 @@ TEST(Baseline, LandsOnTheShippedScenario) {
   }
 }
 
+// With lateral_gain k the baseline closes its lateral offset d like
+// height^k; the nadir view (half width 0.514 h) then holds the target for
+// the rest of the descent, which Eq. 16's straight line (k = 1) does not.
+TEST(Baseline, LateralGainKeepsTheTargetInTheNadirView) {
+  // The share of agent 2's band (400-30 m) flown with the target inside the
+  // nadir view (half width 0.514 h), from 1900 m off at 1200 m. Eq. 16's
+  // straight line keeps d / h near 1.6 all the way down.
+  const auto share_in_view = [](double gain) {
+    Scenario s = shipped_scenario();
+    s.baseline.lateral_gain = gain;
+    auto terrain = std::make_shared<const Terrain>(Terrain::from_scenario(s));
+    LandingEnv env(s, terrain);
+    const BaselineController c(s, env.dynamics());
+    LanderState start;
+    start.p_m = {-1400.0, 1300.0, 1200.0};
+    start.v_mps = {10.0, -5.0, -40.0};
+    start.mass_kg = s.lander.wet_mass_kg;
+    env.reset_to(start, start.v_mps.norm());
+    int steps = 0, in_view = 0;
+    while (!env.done()) {
+      const LanderState& st = env.state();
+      if (st.p_m.z() < 400.0 && st.p_m.z() > 30.0) {
+        ++steps;
+        in_view += std::hypot(st.p_m.x(), st.p_m.y()) < 0.514 * st.p_m.z() ? 1 : 0;
+      }
+      env.step(c.action(st, env.v0_mps()));
+    }
+    EXPECT_EQ(env.last().outcome, Outcome::kLanded) << "gain " << gain;
+    EXPECT_GT(steps, 20) << "gain " << gain;
+    return static_cast<double>(in_view) / std::max(steps, 1);
+  };
+  EXPECT_LT(share_in_view(1.0), 0.1);
+  EXPECT_EQ(share_in_view(3.0), 1.0);
+}
+
 }  // namespace
 }  // namespace jezero::sim
