@@ -17,6 +17,7 @@ add_executable(jezero
   cmd_experiment.cpp
   cmd_verify.cpp
   cmd_pipeline.cpp
+  cmd_probe.cpp
 )
 target_link_libraries(jezero PRIVATE jezero_sim jezero_nn jezero_codegen jezero_trainer jezero_wcet jezero_verify opencv_dnn opencv_imgcodecs opencv_imgproc CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 # build/jezero: the path the README commands use.

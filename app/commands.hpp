@@ -19,5 +19,6 @@ void register_train_detector(CLI::App& app);
 void register_experiment(CLI::App& app);
 void register_verify(CLI::App& app);
 void register_pipeline(CLI::App& app);
+void register_probe(CLI::App& app);
 
 }  // namespace jezero::app

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   jezero::app::register_experiment(app);
   jezero::app::register_verify(app);
   jezero::app::register_pipeline(app);
+  jezero::app::register_probe(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,6 +10,7 @@ add_library(jezero_trainer
   detector_training.cpp
   demonstrations.cpp
   estimator.cpp
+  estimator_probe.cpp
   evaluate.cpp
   experiment_table5.cpp
   experiment_table6.cpp

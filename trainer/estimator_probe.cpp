@@ -1,0 +1,124 @@
+#include "trainer/estimator_probe.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "trainer/arch_from_scenario.hpp"
+#include "trainer/dagger.hpp"
+#include "trainer/demonstrations.hpp"
+
+namespace jezero::trainer {
+
+namespace {
+
+// The band's altitude range: agent 1 up to the highest initial altitude.
+std::pair<double, double> band_range(const sim::Scenario& s, int band) {
+  if (band == 1) return {s.episode.agent1_above_m, s.initial.z_m.hi};
+  if (band == 2) return {s.episode.agent3_below_m, s.episode.agent1_above_m};
+  return {0.0, s.episode.agent3_below_m};
+}
+
+}  // namespace
+
+ProbeReport probe_estimator(sim::LandingEnv& env, const ProbeOptions& o) {
+  if (o.band < 1 || o.band > 3) throw std::invalid_argument("probe_estimator: band is 1..3");
+  if (o.train_flights < 1 || o.held_out_flights < 1 || o.epochs < 1 || o.bins < 1)
+    throw std::invalid_argument("probe_estimator: flights, epochs and bins must be positive");
+  const sim::Scenario& sc = env.scenario();
+  const auto k = static_cast<std::size_t>(o.band - 1);
+  ProbeReport r;
+  r.options = o;
+  const std::vector<BandData> train =
+      collect_demonstrations(env, o.train_flights, sc.train.demo_action_noise, o.seed);
+  const nn::ArchSpec arch = arch_from_scenario(sc);
+  nn::Actor<float> actor(arch);
+  nn::Rng rng(o.seed + 6);
+  actor.init(rng);
+  nn::Dense<float> head(arch.features(), kEstimatorTargets);
+  head.init(rng);
+  r.training = pretrain_estimator(actor.extractor, head, train[k].frames, sc.train, o.epochs, rng,
+                                  fmt::format("probe band {}", o.band));
+
+  const std::vector<BandData> held =
+      collect_demonstrations(env, o.held_out_flights, sc.train.demo_action_noise, o.seed + 98);
+  const FrameSet& h = held[k].frames;
+  const nn::Mat<float> f = features_of(actor.extractor, h);
+  const BandScale scale = band_scale(sc, o.band);
+  const auto [z_lo, z_hi] = band_range(sc, o.band);
+  const double width = (z_hi - z_lo) / o.bins;
+  std::vector<double> se_p(static_cast<std::size_t>(o.bins)), se_v(se_p.size()), d2(se_p.size());
+  r.bins.resize(se_p.size());
+  for (int b = 0; b < o.bins; ++b) {
+    r.bins[static_cast<std::size_t>(b)].z_lo_m = z_lo + b * width;
+    r.bins[static_cast<std::size_t>(b)].z_hi_m = z_lo + (b + 1) * width;
+  }
+  for (int i = 0; i < h.samples(); ++i) {
+    const Eigen::VectorXf y = head.W * f.col(i) + head.b;
+    const float* t = &h.target[static_cast<std::size_t>(i) * static_cast<std::size_t>(h.targets)];
+    const double z = t[2] * scale.position_m;
+    const auto b = static_cast<std::size_t>(
+        std::clamp(static_cast<int>(std::floor((z - z_lo) / width)), 0, o.bins - 1));
+    const double ex = (y[0] - t[0]) * scale.position_m, ey = (y[1] - t[1]) * scale.position_m;
+    double ev = 0.0;
+    for (int a = 3; a < 6; ++a) ev += std::pow((y[a] - t[a]) * scale.velocity_mps, 2);
+    se_p[b] += ex * ex + ey * ey;
+    se_v[b] += ev;
+    d2[b] += std::pow(t[0] * scale.position_m, 2) + std::pow(t[1] * scale.position_m, 2);
+    ++r.bins[b].samples;
+  }
+  r.held_out_samples = h.samples();
+  for (std::size_t b = 0; b < r.bins.size(); ++b) {
+    const double n = std::max(1, r.bins[b].samples);
+    r.bins[b].distance_rms_m = std::sqrt(d2[b] / n);
+    r.bins[b].position_rmse_m = std::sqrt(se_p[b] / n);
+    r.bins[b].velocity_rmse_mps = std::sqrt(se_v[b] / n);
+  }
+  return r;
+}
+
+nlohmann::json probe_json(const ProbeReport& r) {
+  nlohmann::json bins = nlohmann::json::array();
+  for (const ProbeBin& b : r.bins) {
+    bins.push_back({{"z_lo_m", b.z_lo_m},
+                    {"z_hi_m", b.z_hi_m},
+                    {"samples", b.samples},
+                    {"distance_rms_m", b.distance_rms_m},
+                    {"position_rmse_m", b.position_rmse_m},
+                    {"velocity_rmse_mps", b.velocity_rmse_mps}});
+  }
+  const ProbeOptions& o = r.options;
+  return {{"band", o.band},
+          {"train_flights", o.train_flights},
+          {"held_out_flights", o.held_out_flights},
+          {"epochs", o.epochs},
+          {"seed", o.seed},
+          {"held_out_seed", o.seed + 98},
+          {"train_samples", r.training.train_samples},
+          {"estimator_validation_mse", r.training.validation_loss},
+          {"held_out_samples", r.held_out_samples},
+          {"bins", bins}};
+}
+
+std::string probe_markdown(const ProbeReport& r) {
+  const ProbeOptions& o = r.options;
+  std::string s = fmt::format(
+      "# Estimator probe, band {}\n\nA fresh extractor trained on {} demonstration flights "
+      "(seed {}, {} epochs, {} samples; its validation MSE on held-out segments {:.4f}), scored "
+      "on {} other flights (seed {}, {} samples). \"Prior\" is the error of always answering "
+      "\"over the target\": the flights' RMS horizontal distance from it.\n\n"
+      "| altitude | samples | prior, m | horizontal position RMSE, m | velocity RMSE, m/s |\n"
+      "|---|---|---|---|---|\n",
+      o.band, o.train_flights, o.seed, o.epochs, r.training.train_samples,
+      r.training.validation_loss, o.held_out_flights, o.seed + 98, r.held_out_samples);
+  for (const ProbeBin& b : r.bins) {
+    s += fmt::format("| {:.0f}-{:.0f} m | {} | {:.1f} | {:.1f} | {:.2f} |\n", b.z_lo_m, b.z_hi_m,
+                     b.samples, b.distance_rms_m, b.position_rmse_m, b.velocity_rmse_mps);
+  }
+  return s;
+}
+
+}  // namespace jezero::trainer
