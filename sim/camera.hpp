@@ -13,6 +13,10 @@
 
 namespace jezero::sim {
 
+// Whether the target (the origin, ground height 0) lies inside the nadir view
+// from p_m: |p_xy| within half the footprint at height p_z, on both axes.
+bool sees_target(const CameraParams& c, const Eigen::Vector3d& p_m);
+
 class Camera {
  public:
   // Creates its own OSMesa context and uploads the terrain. Keeps a copy of

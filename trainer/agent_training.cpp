@@ -13,6 +13,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/progress.hpp"
+#include "sim/camera.hpp"
 #include "trainer/archive.hpp"
 #include "trainer/dagger.hpp"
 #include "trainer/estimator.hpp"
@@ -198,7 +199,13 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
       const sim::StepResult& r =
           env.step(Eigen::Vector3d(run.action()[0], run.action()[1], run.action()[2]));
       outcome = band_exit(r, k);
-      if (outcome == "handed_over") handed.push_back({env.state(), env.v0_mps()});
+      if (outcome == "handed_over") {
+        handed.push_back({env.state(), env.v0_mps()});
+        // Agent k + 1 flies by the camera: a hand-over it cannot see the
+        // target from is reported apart and does not count for selection.
+        if (!sim::sees_target(env.scenario().camera, env.state().p_m))
+          outcome = "handed_over_target_unseen";
+      }
     }
     ++outcomes[outcome];
     progress.update(e + 1, nlohmann::json(outcomes).dump());
@@ -477,9 +484,9 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
                        {"seconds", earlier_s + progress.elapsed_s()}};
 
   // 3. SAC is kept only where it helps: the cloned (pre-SAC) and the SAC
-  // policy fly the same training start states; the one that hands over (or,
-  // agent 3, lands) more often ships, and its hand-over states start agent
-  // k + 1.
+  // policy fly the same training start states; the one that more often hands
+  // over with the target in the next agent's view (or, agent 3, lands) ships,
+  // and its hand-over states start agent k + 1.
   {
     nn::Actor<float> cloned(ctx.arch);
     load_actor(pre_sac_path, cloned);
