@@ -36,13 +36,19 @@ struct FlyOptions {
 void run_fly(const FlyOptions& o, const std::string& command_line) {
   namespace fs = std::filesystem;
   const sim::Scenario scenario = sim::load_scenario(o.scenario);
-  if (o.controller != "baseline") {
-    throw InputError("--controller", "", "expected 'baseline', got '" + o.controller + "'");
+  if (o.controller != "baseline" && o.controller != "labeller") {
+    throw InputError("--controller", "",
+                     "expected 'baseline' or 'labeller', got '" + o.controller + "'");
   }
   spdlog::info("scenario {} (sha256 {})", o.scenario, scenario.sha256.substr(0, 12));
   auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(scenario));
   sim::LandingEnv env(scenario, terrain);
-  const sim::BaselineController baseline(scenario, env.dynamics());
+  // "labeller": the baseline as the trainer's demonstrator, with the
+  // per-band time constants of [train] label_time_constant_s.
+  const sim::BaselineController baseline =
+      o.controller == "labeller"
+          ? sim::BaselineController(scenario, env.dynamics(), scenario.train.label_time_constant_s)
+          : sim::BaselineController(scenario, env.dynamics());
   const sim::Policy policy = [&](const sim::LandingEnv& e) {
     return baseline.action(e.state(), e.v0_mps());
   };
@@ -102,7 +108,9 @@ void register_fly(CLI::App& app) {
   auto o = std::make_shared<FlyOptions>();
   CLI::App* cmd = app.add_subcommand("fly", "fly landing episodes with a controller");
   cmd->add_option("--scenario", o->scenario, "scenario TOML file")->capture_default_str();
-  cmd->add_option("--controller", o->controller, "controller: baseline")->capture_default_str();
+  cmd->add_option("--controller", o->controller,
+                  "controller: baseline, or labeller (the trainer's demonstrator)")
+      ->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "number of episodes")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();

@@ -1,11 +1,17 @@
 #include "sim/baseline_controller.hpp"
 
+#include "sim/episode.hpp"
 #include "sim/reward.hpp"
 
 namespace jezero::sim {
 
 BaselineController::BaselineController(const Scenario& scenario, const Dynamics& dynamics)
-    : scenario_(scenario), dynamics_(dynamics) {}
+    : BaselineController(scenario, dynamics,
+                         std::vector<double>(3, scenario.baseline.velocity_time_constant_s)) {}
+
+BaselineController::BaselineController(const Scenario& scenario, const Dynamics& dynamics,
+                                       const std::vector<double>& time_constant_per_band_s)
+    : scenario_(scenario), dynamics_(dynamics), time_constant_s_(time_constant_per_band_s) {}
 
 Eigen::Vector3d BaselineController::thrust(const LanderState& s, double v0) const {
   // The field's direction at a point k times further out laterally: the
@@ -16,7 +22,8 @@ Eigen::Vector3d BaselineController::thrust(const LanderState& s, double v0) cons
   const Eigen::Vector3d p_field(k * s.p_m.x(), k * s.p_m.y(), s.p_m.z());
   const Eigen::Vector3d vt = steady_target_velocity(scenario_.reward, p_field, v0);
   const Eigen::Vector3d drag = dynamics_.drag(s.v_mps, s.p_m.z(), nullptr);
-  const Eigen::Vector3d accel = (vt - s.v_mps) / scenario_.baseline.velocity_time_constant_s +
+  const auto band = static_cast<std::size_t>(agent_for_altitude(scenario_.episode, s.p_m.z()) - 1);
+  const Eigen::Vector3d accel = (vt - s.v_mps) / time_constant_s_.at(band) +
                                 Eigen::Vector3d(0, 0, dynamics_.lander().gravity_mps2);
   return dynamics_.clamp_thrust(s.mass_kg * accel - drag);
 }

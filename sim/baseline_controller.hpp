@@ -1,9 +1,10 @@
 #pragma once
 // The reference controller: tracks the velocity field of Eq. 16 (its
 // self-consistent value, steady_target_velocity) from the true state with a
-// first-order velocity loop, compensating gravity and drag. It shows the scenario can be landed and is what the learned,
-// vision-only agents are compared with.
+// first-order velocity loop, compensating gravity and drag. It shows the scenario can be landed and
+// is what the learned, vision-only agents are compared with.
 #include <Eigen/Core>
+#include <vector>
 
 #include "sim/dynamics.hpp"
 #include "sim/scenario.hpp"
@@ -14,6 +15,10 @@ class BaselineController {
  public:
   // Keeps references: both must outlive the controller.
   BaselineController(const Scenario& scenario, const Dynamics& dynamics);
+  // The same law with its velocity-loop time constant chosen per agent band
+  // (index agent - 1) by the altitude of the state.
+  BaselineController(const Scenario& scenario, const Dynamics& dynamics,
+                     const std::vector<double>& time_constant_per_band_s);
 
   // The thrust command (N) for state s of a descent that began at speed v0.
   Eigen::Vector3d thrust(const LanderState& s, double v0_mps) const;
@@ -23,6 +28,7 @@ class BaselineController {
  private:
   const Scenario& scenario_;
   const Dynamics& dynamics_;
+  std::vector<double> time_constant_s_;  // per band
 };
 
 }  // namespace jezero::sim

@@ -323,6 +323,7 @@ void read_train(Section s, TrainParams& p) {
   p.sac_updates_per_step = static_cast<int>(s.integer("sac_updates_per_step", 0, 1000));
   p.position_scale_m = s.numbers("position_scale_m", 3, 3, 1e-3, 1e6);
   p.velocity_scale_mps = s.numbers("velocity_scale_mps", 3, 3, 1e-3, 1e4);
+  p.label_time_constant_s = s.numbers("label_time_constant_s", 3, 3, 1e-3, 1e3);
   p.eval_episodes = static_cast<int>(s.integer("eval_episodes", 1, 1000000));
   p.checkpoint_minutes = s.number("checkpoint_minutes", 0.01, 1e4);
   s.finish();

@@ -147,6 +147,10 @@ struct TrainParams {
   int sac_updates_per_step{};
   std::vector<double> position_scale_m;    // per agent: position scale of the state vectors
   std::vector<double> velocity_scale_mps;  // per agent: velocity scale
+  // per agent: the velocity-loop time constant of the baseline when it labels
+  // (demonstrations, DAgger); a slower loop than the flying baseline's gives
+  // labels a vision estimate can predict (docs/training.md)
+  std::vector<double> label_time_constant_s;
   int eval_episodes{};                     // evaluation after training (seeds never trained on)
   double checkpoint_minutes{};             // wall time between checkpoints
 };

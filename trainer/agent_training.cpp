@@ -241,7 +241,8 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
     data = demos;
     report["dagger"] = nlohmann::json::array();
   }
-  const sim::BaselineController expert(ctx.scenario, env.dynamics());
+  const sim::BaselineController expert(ctx.scenario, env.dynamics(),
+                                       ctx.scenario.train.label_time_constant_s);
   const int episodes =
       std::max(1, static_cast<int>(tp.dagger_episodes * std::min(1.0, ctx.budget_scale * 4)));
   while (round < tp.dagger_rounds) {
