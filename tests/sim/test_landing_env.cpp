@@ -6,6 +6,7 @@
 
 #include "scenario_fixture.hpp"
 #include "sim/baseline_controller.hpp"
+#include "sim/camera.hpp"
 #include "sim/flight.hpp"
 
 namespace jezero::sim {
@@ -191,6 +192,39 @@ TEST(Baseline, LateralGainKeepsTheTargetInTheNadirView) {
   };
   EXPECT_LT(share_in_view(1.0), 0.1);
   EXPECT_EQ(share_in_view(3.0), 1.0);
+}
+
+// The labelling baseline picks its velocity-loop time constant by the band
+// of the state: with the flying baseline's 0.5 s in a band it gives the same
+// command, with a slower loop a proportionally smaller correction.
+TEST(Baseline, LabelTimeConstantIsChosenByBand) {
+  const Scenario s = shipped_scenario();
+  auto terrain = std::make_shared<const Terrain>(Terrain::from_scenario(s));
+  LandingEnv env(s, terrain);
+  const BaselineController flying(s, env.dynamics());
+  const BaselineController labeller(s, env.dynamics(), {2.0, 0.5, 4.0});
+  LanderState st;
+  st.mass_kg = 1800.0;
+  st.v_mps = {0.2, -0.1, -3.0};
+  st.p_m = {20.0, -10.0, 200.0};  // band 2: the same constant as the flying baseline
+  EXPECT_EQ(labeller.thrust(st, 40.0), flying.thrust(st, 40.0));
+  st.p_m = {2.0, -1.0, 900.0};  // band 1: 2 s, so a quarter of the lateral correction
+  const Eigen::Vector3d f = flying.thrust(st, 40.0), l = labeller.thrust(st, 40.0);
+  ASSERT_LT(std::abs(f.x()), s.lander.thrust_xy_max_n);  // not saturated: the ratio is exact
+  ASSERT_LT(std::abs(f.y()), s.lander.thrust_xy_max_n);
+  // thrust + drag = m (v* - v) / tau on the lateral axes
+  const Eigen::Vector3d d = env.dynamics().drag(st.v_mps, st.p_m.z(), nullptr);
+  EXPECT_NEAR((l.x() + d.x()) / (f.x() + d.x()), 0.25, 1e-9);
+  EXPECT_NEAR((l.y() + d.y()) / (f.y() + d.y()), 0.25, 1e-9);
+}
+
+TEST(Camera, SeesTargetInsideHalfTheFootprint) {
+  const CameraParams& c = shipped_scenario().camera;  // half width 18 / 35 of the height
+  EXPECT_TRUE(sees_target(c, {0.0, 0.0, 100.0}));
+  EXPECT_TRUE(sees_target(c, {51.0, -51.0, 100.0}));
+  EXPECT_FALSE(sees_target(c, {52.0, 0.0, 100.0}));
+  EXPECT_FALSE(sees_target(c, {0.0, -52.0, 100.0}));
+  EXPECT_FALSE(sees_target(c, {0.0, 0.0, -1.0}));
 }
 
 }  // namespace
