@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -299,8 +300,19 @@ Bundle read_bundle(const fs::path& dir) {
   b.training.command = r.get<std::string>(tr, "command", "training.", "a string");
   b.training.seed = r.get<std::uint64_t>(tr, "seed", "training.", "an unsigned integer");
   b.training.wall_time_s = r.get<double>(tr, "wall_time_s", "training.", "a number of seconds");
-  b.training.evaluation =
-      r.get<std::map<std::string, double>>(tr, "evaluation", "training.", "an object of numbers");
+  // A figure that is not defined (the fuel gap to the optimum when nothing
+  // landed) is NaN, which JSON writes as null.
+  const json& ev = r.at(tr, "evaluation", "training.");
+  if (!ev.is_object()) r.fail("training.evaluation", "expected an object of numbers");
+  for (const auto& [key, value] : ev.items()) {
+    if (value.is_null()) {
+      b.training.evaluation[key] = std::numeric_limits<double>::quiet_NaN();
+    } else if (value.is_number()) {
+      b.training.evaluation[key] = value.get<double>();
+    } else {
+      r.fail("training.evaluation." + key, "expected a number or null, found " + value.dump());
+    }
+  }
   b.scenario_sha256 = r.get<std::string>(m, "scenario_sha256", "", "a hex string");
   b.file_sha256 = r.get<std::map<std::string, std::string>>(m, "files", "",
                                                             "an object of file name to SHA-256");

@@ -2,6 +2,8 @@
 // bad bundle is refused with an error naming the file and the fault.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -172,6 +174,25 @@ TEST_F(BundleTest, WrongFieldType) {
   set_manifest(m);
   const std::string e = error();
   EXPECT_NE(e.find("action_scaling.thrust_z_max_n"), std::string::npos) << e;
+}
+
+TEST_F(BundleTest, UndefinedEvaluationFigureRoundTripsAsNaN) {
+  // The fuel gap to the optimum is undefined when nothing landed: written as
+  // null, read back as NaN, while a string there is refused by name.
+  Bundle b = bundle_;
+  b.training.evaluation = {
+      {"success_rate", 0.0},
+      {"fuel_minus_optimum_kg_mean", std::numeric_limits<double>::quiet_NaN()}};
+  write_bundle(dir_, b);
+  EXPECT_TRUE(manifest()["training"]["evaluation"]["fuel_minus_optimum_kg_mean"].is_null());
+  const Bundle back = read_bundle(dir_);
+  EXPECT_EQ(back.training.evaluation.at("success_rate"), 0.0);
+  EXPECT_TRUE(std::isnan(back.training.evaluation.at("fuel_minus_optimum_kg_mean")));
+  json m = manifest();
+  m["training"]["evaluation"]["success_rate"] = "all";
+  set_manifest(m);
+  const std::string e = error();
+  EXPECT_NE(e.find("training.evaluation.success_rate"), std::string::npos) << e;
 }
 
 TEST_F(BundleTest, FutureFormatVersion) {
