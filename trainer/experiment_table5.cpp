@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include <fstream>
 #include <map>
 
@@ -96,9 +98,17 @@ std::string table5_markdown(const nlohmann::json& r) {
   }
   s += "\nTest accuracy per eps (attacked frames: the share detected) and on clean frames:\n\n";
   s += "| frames | n | accuracy |\n|---|---|---|\n";
-  for (const auto& [k, v] : o["test_per_eps"].items())
+  // JSON keeps its keys in text order ("10" before "5"): rows go by eps, clean last.
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : o["test_per_eps"].items()) keys.push_back(k);
+  const auto rank = [](const std::string& k) { return k == "clean" ? 1e9 : std::stod(k); };
+  std::sort(keys.begin(), keys.end(),
+            [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
+  for (const std::string& k : keys) {
+    const auto& v = o["test_per_eps"][k];
     s += fmt::format("| {} | {} | {} |\n", k == "clean" ? "clean" : "eps " + k + "/255",
                      v["n"].get<int>(), pct(v["accuracy"].get<double>()));
+  }
   s += "\n| agent | n | test accuracy |\n|---|---|---|\n";
   for (const auto& [k, v] : o["test_per_agent"].items())
     s += fmt::format("| {} | {} | {} |\n", k, v["n"].get<int>(), pct(v["accuracy"].get<double>()));
