@@ -33,8 +33,9 @@ void main() {
 // then world-anchored detail below the grid scale: two tileable fBm fetches
 // (each from the mip level whose texels match this frame's pixels, so
 // octaves finer than a pixel fade to their mean and nothing aliases) and a seeded boulder field
-// (one candidate per cell) with shadows, and the landing-site rings. camera.cpp prepends "#version 330 core" and the #defines
-// DETAIL (ground noise) and BOULDERS: llvmpipe runs both sides of every branch, so the variants are
+// (one candidate per cell) with shadows, and the landing-site rings. camera.cpp
+// prepends the GLSL version line and the #defines DETAIL (ground noise) and
+// BOULDERS: llvmpipe runs both sides of every branch, so the variants are
 // separate programs and each frame uses the one it needs.
 inline constexpr const char* kFragment = R"(
 in vec2 v_local;

@@ -151,8 +151,8 @@ struct TrainParams {
   // (demonstrations, DAgger); a slower loop than the flying baseline's gives
   // labels a vision estimate can predict (docs/training.md)
   std::vector<double> label_time_constant_s;
-  int eval_episodes{};                     // evaluation after training (seeds never trained on)
-  double checkpoint_minutes{};             // wall time between checkpoints
+  int eval_episodes{};          // evaluation after training (seeds never trained on)
+  double checkpoint_minutes{};  // wall time between checkpoints
 };
 
 struct DetectorParams {
