@@ -516,13 +516,17 @@ cv::Mat Camera::last_full_frame() const {
   return rgb;
 }
 
+double footprint_m(const CameraParams& c, double distance_m) {
+  return 2.0 * distance_m * 0.5 * c.sensor_size_mm / c.focal_length_mm;
+}
+
 bool sees_target(const CameraParams& c, const Eigen::Vector3d& p_m) {
-  const double half = p_m.z() * 0.5 * c.sensor_size_mm / c.focal_length_mm;
+  const double half = 0.5 * footprint_m(c, p_m.z());
   return p_m.z() > 0.0 && std::abs(p_m.x()) <= half && std::abs(p_m.y()) <= half;
 }
 
 double Camera::footprint_m(double distance_m) const {
-  return 2.0 * distance_m * 0.5 * params_.sensor_size_mm / params_.focal_length_mm;
+  return sim::footprint_m(params_, distance_m);
 }
 
 }  // namespace jezero::sim

@@ -13,6 +13,10 @@
 
 namespace jezero::sim {
 
+// m, width of the ground seen at distance `distance_m` below a camera with
+// optics `c`.
+double footprint_m(const CameraParams& c, double distance_m);
+
 // Whether the target (the origin, ground height 0) lies inside the nadir view
 // from p_m: |p_xy| within half the footprint at height p_z, on both axes.
 bool sees_target(const CameraParams& c, const Eigen::Vector3d& p_m);

@@ -46,7 +46,8 @@ ProbeReport probe_estimator(sim::LandingEnv& env, const ProbeOptions& o) {
   const std::vector<BandData> held =
       collect_demonstrations(env, o.held_out_flights, sc.train.demo_action_noise, o.seed + 98);
   const FrameSet& h = held[k].frames;
-  const nn::Mat<float> f = features_of(actor.extractor, h);
+  nn::Mat<float> y;
+  head.forward(features_of(actor.extractor, h), y);
   const BandScale scale = band_scale(sc, o.band);
   const auto [z_lo, z_hi] = band_range(sc, o.band);
   const double width = (z_hi - z_lo) / o.bins;
@@ -57,14 +58,14 @@ ProbeReport probe_estimator(sim::LandingEnv& env, const ProbeOptions& o) {
     r.bins[static_cast<std::size_t>(b)].z_hi_m = z_lo + (b + 1) * width;
   }
   for (int i = 0; i < h.samples(); ++i) {
-    const Eigen::VectorXf y = head.W * f.col(i) + head.b;
+    const auto e = y.col(i);
     const float* t = &h.target[static_cast<std::size_t>(i) * static_cast<std::size_t>(h.targets)];
     const double z = t[2] * scale.position_m;
     const auto b = static_cast<std::size_t>(
         std::clamp(static_cast<int>(std::floor((z - z_lo) / width)), 0, o.bins - 1));
-    const double ex = (y[0] - t[0]) * scale.position_m, ey = (y[1] - t[1]) * scale.position_m;
+    const double ex = (e[0] - t[0]) * scale.position_m, ey = (e[1] - t[1]) * scale.position_m;
     double ev = 0.0;
-    for (int a = 3; a < 6; ++a) ev += std::pow((y[a] - t[a]) * scale.velocity_mps, 2);
+    for (int a = 3; a < 6; ++a) ev += std::pow((e[a] - t[a]) * scale.velocity_mps, 2);
     se_p[b] += ex * ex + ey * ey;
     se_v[b] += ev;
     d2[b] += std::pow(t[0] * scale.position_m, 2) + std::pow(t[1] * scale.position_m, 2);

@@ -109,15 +109,23 @@ Terrain ringed_terrain(double contrast) {
   return Terrain::from_grid(std::move(g), SurfaceDetail{true, 5, 0.0, contrast, 3000.0});
 }
 
+// The view from 100 m above the target without rings (first) and with
+// contrast 0.3 (second).
+std::pair<cv::Mat, cv::Mat> views_over_the_rings() {
+  Camera plain(camera_params(), ringed_terrain(0.0));
+  Camera ringed(camera_params(), ringed_terrain(0.3));
+  std::pair<cv::Mat, cv::Mat> v;
+  plain.render({0.0, 0.0, 100.0}, v.first);
+  ringed.render({0.0, 0.0, 100.0}, v.second);
+  return v;
+}
+
 TEST(Camera, LandingSiteRingsAreBrightAtPowersOfTwoMetres) {
   // At 100 m one output pixel is 4.29 m; pixel (row 11, column 19) is
   // centred 32.3 m from the target (log2 r = 5.0: a bright ring), column 22
   // 45.1 m (log2 r = 5.5: between rings). Green carries no tint.
-  Camera plain(camera_params(), ringed_terrain(0.0));
-  Camera ringed(camera_params(), ringed_terrain(0.3));
-  cv::Mat a, b;
-  plain.render({0.0, 0.0, 100.0}, a);
-  ringed.render({0.0, 0.0, 100.0}, b);
+  const auto views = views_over_the_rings();
+  const cv::Mat &a = views.first, &b = views.second;
   const auto ratio = [&](int row, int col) {
     return static_cast<double>(b.at<cv::Vec3b>(row, col)[1]) / a.at<cv::Vec3b>(row, col)[1];
   };
@@ -130,11 +138,8 @@ TEST(Camera, LandingSiteRingsAreBrightAtPowersOfTwoMetres) {
 TEST(Camera, LandingSiteRingsFinerThanAPixelFadeToTheMean) {
   // Within a few pixels of the target the rings are narrower than a pixel:
   // drawn, they would alias into noise, so there the view is unchanged.
-  Camera plain(camera_params(), ringed_terrain(0.0));
-  Camera ringed(camera_params(), ringed_terrain(0.3));
-  cv::Mat a, b;
-  plain.render({0.0, 0.0, 100.0}, a);
-  ringed.render({0.0, 0.0, 100.0}, b);
+  const auto views = views_over_the_rings();
+  const cv::Mat &a = views.first, &b = views.second;
   for (int row = 11; row <= 12; ++row) {
     for (int col = 11; col <= 12; ++col) {
       EXPECT_EQ(a.at<cv::Vec3b>(row, col), b.at<cv::Vec3b>(row, col)) << row << " " << col;

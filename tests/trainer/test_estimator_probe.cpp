@@ -15,11 +15,22 @@
 namespace jezero::trainer {
 namespace {
 
+// The shipped scenario's world, built once for the suite.
+struct World {
+  sim::Scenario sc = sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
+  std::shared_ptr<const sim::Terrain> terrain =
+      std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
+  sim::LandingEnv env{sc, terrain};
+};
+
+World& world() {
+  static World w;
+  return w;
+}
+
 TEST(EstimatorProbe, BinsCoverTheHeldOutFlightsAndThePriorIsTheirDistance) {
-  const sim::Scenario sc =
-      sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
-  auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
-  sim::LandingEnv env(sc, terrain);
+  const sim::Scenario& sc = world().sc;
+  sim::LandingEnv& env = world().env;
   ProbeOptions o;
   o.band = 3;
   o.train_flights = 3;
@@ -65,13 +76,9 @@ TEST(EstimatorProbe, BinsCoverTheHeldOutFlightsAndThePriorIsTheirDistance) {
 }
 
 TEST(EstimatorProbe, RejectsABandOutsideOneToThree) {
-  const sim::Scenario sc =
-      sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
-  auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
-  sim::LandingEnv env(sc, terrain);
   ProbeOptions o;
   o.band = 4;
-  EXPECT_THROW(probe_estimator(env, o), std::invalid_argument);
+  EXPECT_THROW(probe_estimator(world().env, o), std::invalid_argument);
 }
 
 }  // namespace
