@@ -107,7 +107,7 @@ void run_infer(const InferOptions& o) {
   }
   cv::setNumThreads(1);
   const nn::Bundle b = nn::read_bundle(o.bundle);
-  const FlightInputs fi = flight_inputs(o.inputs, b);
+  const FlightInputs fi = flight_inputs(o.inputs, b, o.bundle);
   const fs::path out = fs::absolute(o.out);
   fs::path gen = o.generated;
   if (gen.empty()) {
@@ -259,12 +259,11 @@ void run_infer(const InferOptions& o) {
                       {"float_deepshap_ns", median(ns)},
                       {"accuracy", nullptr}});
     }
-    shap.push_back(
-        {{"agent", agent.index},
-         {"background", fmt::format("generated shap_step ({})", fixed_bg(agent.index))},
-         {"size", fixed_bg(agent.index)},
-         {"fixed_shap_ns", fixed["shap"][k]["median_ns"]},
-         {"accuracy", nullptr}});
+    shap.push_back({{"agent", agent.index},
+                    {"background", fmt::format("generated shap_step ({})", fixed_bg(agent.index))},
+                    {"size", fixed_bg(agent.index)},
+                    {"fixed_shap_ns", fixed["shap"][k]["median_ns"]},
+                    {"accuracy", nullptr}});
   }
 
   nlohmann::json j = {

@@ -17,6 +17,7 @@
 #include "common/input_error.hpp"
 #include "nn/bundle.hpp"
 #include "sim/scenario.hpp"
+#include "trainer/bundle_scenario.hpp"
 #include "verify/sim_calibration.hpp"
 
 namespace jezero::app {
@@ -44,7 +45,9 @@ void run_codegen(const CodegenOptions& o) {
     cs.frames = o.frames;
     cs.episodes = o.episodes;
     cs.seed = o.seed;
-    cal = verify::sim_calibration(sim::load_scenario(o.scenario), o.scenario, b, cs);
+    const sim::Scenario sc = sim::load_scenario(o.scenario);
+    trainer::check_frame_gaps(b, o.bundle, sc);
+    cal = verify::sim_calibration(sc, o.scenario, b, cs);
   } else if (o.calibration == "synthetic") {
     cal = codegen::synthetic_calibration(b.arch.image_px, o.frames, o.seed);
   } else {

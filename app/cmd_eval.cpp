@@ -15,6 +15,7 @@
 #include "sim/scenario.hpp"
 #include "sim/terrain.hpp"
 #include "trainer/arch_from_scenario.hpp"
+#include "trainer/bundle_scenario.hpp"
 #include "trainer/evaluate.hpp"
 
 namespace jezero::app {
@@ -43,6 +44,7 @@ void register_eval(CLI::App& app) {
       spdlog::warn("{} was trained on scenario sha256 {}, flying it on {} ({})", o->bundle,
                    b.scenario_sha256.substr(0, 12), o->scenario, sc.sha256.substr(0, 12));
     }
+    trainer::check_frame_gaps(b, o->bundle, sc);
     if (b.agents.size() != 3) {
       throw InputError(o->bundle, "agents",
                        "expected 3 agents, got " + std::to_string(b.agents.size()));

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "app/commands.hpp"
 #include "nn/bundle.hpp"
@@ -20,6 +21,7 @@ struct InspectOptions {
   std::string bundle;
   std::int64_t create_seed = -1;
   bool tiny = false;
+  std::vector<int> frame_gap_steps;
 };
 
 std::string dims(const std::vector<std::int64_t>& s) {
@@ -56,7 +58,7 @@ void run_inspect(const InspectOptions& o) {
       arch.detector_dense = 4;
     }
     nn::Bundle b = nn::make_random_bundle(arch, static_cast<std::uint64_t>(o.create_seed), 3,
-                                          o.tiny ? 16 : 100);
+                                          o.tiny ? 16 : 100, o.frame_gap_steps);
     nn::write_bundle(o.bundle, b);
     spdlog::info("wrote a random bundle (seed {}) to {}", o.create_seed, o.bundle);
   }
@@ -97,6 +99,10 @@ void register_inspect(CLI::App& app) {
       "--create-random", o->create_seed,
       "first write a bundle of randomly initialised networks (default widths) with this seed");
   cmd->add_flag("--tiny", o->tiny, "with --create-random: tiny widths (test fixtures)");
+  cmd->add_option("--frame-gap-steps", o->frame_gap_steps,
+                  "with --create-random: each agent's frame gap in control periods (1 where "
+                  "omitted; [episode] frame_gap_steps)")
+      ->check(CLI::Range(1, nn::kMaxFrameGapSteps));
   cmd->callback([o] { run_inspect(*o); });
 }
 

@@ -31,7 +31,7 @@ std::string wcet_step(const verify::PipelineOptions& p, const std::filesystem::p
   const sim::Scenario sc = sim::load_scenario(p.scenario);
   FlightInputOptions in;
   in.scenario = p.scenario.string();
-  const FlightInputs fi = flight_inputs(in, b);
+  const FlightInputs fi = flight_inputs(in, b, p.bundle.string());
   wcet::WcetOptions w;
   w.root = fs::absolute(JEZERO_SOURCE_DIR);
   w.generated_dir = fs::absolute(generated);

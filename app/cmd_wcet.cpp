@@ -43,7 +43,7 @@ void run_wcet_cmd(const WcetCmdOptions& o) {
   namespace fs = std::filesystem;
   const nn::Bundle b = nn::read_bundle(o.bundle);
   const sim::Scenario scenario = sim::load_scenario(o.inputs.scenario);
-  const FlightInputs fi = flight_inputs(o.inputs, b);
+  const FlightInputs fi = flight_inputs(o.inputs, b, o.bundle);
 
   fs::path gen = o.generated;
   if (gen.empty()) {

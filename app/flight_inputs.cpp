@@ -11,6 +11,7 @@
 #include "common/rng.hpp"
 #include "nn/export.hpp"
 #include "sim/scenario.hpp"
+#include "trainer/bundle_scenario.hpp"
 #include "verify/attack.hpp"
 #include "verify/sim_calibration.hpp"
 
@@ -53,8 +54,10 @@ void add_flight_input_options(CLI::App& cmd, FlightInputOptions& o) {
       ->capture_default_str();
 }
 
-FlightInputs flight_inputs(const FlightInputOptions& o, const nn::Bundle& b) {
+FlightInputs flight_inputs(const FlightInputOptions& o, const nn::Bundle& b,
+                           const std::string& bundle_dir) {
   const sim::Scenario scenario = sim::load_scenario(o.scenario);
+  trainer::check_frame_gaps(b, bundle_dir, scenario);
   verify::FlightPlan plan;
   plan.initial_states = o.episodes;
   plan.seed = o.seed;

@@ -35,6 +35,8 @@ struct FlightInputs {
   std::vector<verify::FlightFrame> flown;
   std::string flown_source;
 };
-FlightInputs flight_inputs(const FlightInputOptions& o, const nn::Bundle& b);
+// `b` as read from `bundle_dir` (named in errors).
+FlightInputs flight_inputs(const FlightInputOptions& o, const nn::Bundle& b,
+                           const std::string& bundle_dir);
 
 }  // namespace jezero::app

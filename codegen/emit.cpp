@@ -404,10 +404,13 @@ std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& ro
 std::string api_header(const QFlight& q, const Emitted& e) {
   std::string s = banner(q, "The flight API: what the executive calls (docs/codegen.md).");
   s += "#pragma once\n#include <cstdint>\n\n#include \"target/fixed.hpp\"\n\n" + abi_assert();
-  std::string ff, nbg;
+  std::string ff, nbg, gaps;
+  int max_gap = 1;
   for (const QAgent& a : q.agents) {
     ff += fmt::format("{}{}", ff.empty() ? "" : ", ", a.extractor.back().out_frac);
     nbg += fmt::format("{}{}", nbg.empty() ? "" : ", ", a.background);
+    gaps += fmt::format("{}{}", gaps.empty() ? "" : ", ", a.frame_gap_steps);
+    max_gap = std::max(max_gap, a.frame_gap_steps);
   }
   s += fmt::format(
       "\nnamespace jezero::generated {{\n\n"
@@ -419,6 +422,11 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "inline constexpr int kAgents = {};\n"
       "inline constexpr int kBackground[kAgents] = {{{}}};  // DeepSHAP background samples of "
       "agent k\n"
+      "// Agent k's frame_prev is the frame kFrameGapSteps[k-1] control periods before\n"
+      "// frame_t (the first one of the descent when fewer exist); the executive keeps\n"
+      "// the newest kFrameHistory frames.\n"
+      "inline constexpr int kFrameGapSteps[kAgents] = {{{}}};\n"
+      "inline constexpr int kFrameHistory = {};\n"
       "inline constexpr int kFeaturesFrac[kAgents] = {{{}}};  // features of agent k are "
       "Q(kFeaturesFrac[k-1])\n"
       "inline constexpr int kActionsFrac = 15;                   // actions in [-1, 1] at Q15\n"
@@ -453,8 +461,8 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "                  int16_t shap_out[kActions * kFeatures]);\n"
       "int16_t detector_step(const int16_t shap[kActions * kFeatures]);\n\n"
       "}}  // namespace jezero::generated\n",
-      q.px, q.px * q.px * q.channels, q.features, q.actions, q.agents.size(), nbg, ff, q.shap_frac,
-      q.detector.threshold_q15, q.thrust_xy_max_n, q.thrust_z_max_n,
+      q.px, q.px * q.px * q.channels, q.features, q.actions, q.agents.size(), nbg, gaps,
+      max_gap + 1, ff, q.shap_frac, q.detector.threshold_q15, q.thrust_xy_max_n, q.thrust_z_max_n,
       2 * e.gnc.words + 4 * wide_words(q),
       2 * e.monitor.words + 4 * wide_words(q) + 8 * q.actions * q.features);
   return s;

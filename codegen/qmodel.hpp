@@ -76,6 +76,7 @@ struct QAgent {
   int index = 1;
   std::int32_t alt_min_cm = INT32_MIN;  // inclusive; INT32_MIN = open
   std::int32_t alt_max_cm = INT32_MAX;  // exclusive; INT32_MAX = open
+  int frame_gap_steps = 1;              // frame_prev is this many control periods old
   std::vector<QLayer> conv;             // over each frame (uint8 HWC in, the 1/255 folded in)
   std::vector<QLayer> extractor;        // dense, over [current maps | previous maps] CHW
   std::vector<QLayer> head;             // features -> actions (the actor head)

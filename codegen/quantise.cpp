@@ -307,6 +307,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     a.bg_weights_q16 = weights_q16(bg);
     a.alt_min_cm = to_cm(fa.band.min_m);
     a.alt_max_cm = to_cm(fa.band.max_m);
+    a.frame_gap_steps = b.agents[k].frame_gap_steps;
     // Calibration maxima per tensor.
     std::vector<double> conv_max(fa.conv.size(), 0.0), ext_max(fa.extractor.size(), 0.0),
         head_max(fa.head.size(), 0.0), head_pre_max(fa.head.size(), 0.0);

@@ -212,6 +212,7 @@ void write_bundle(const fs::path& dir, Bundle& b) {
                       {"file", a.file},
                       {"altitude_min_m", band_json(a.band.min_m)},
                       {"altitude_max_m", band_json(a.band.max_m)},
+                      {"frame_gap_steps", a.frame_gap_steps},
                       {"inputs", {kFrameT, kFramePrev}},
                       {"outputs", {kFeatures, kActions}},
                       {"shap_background",
@@ -221,36 +222,37 @@ void write_bundle(const fs::path& dir, Bundle& b) {
   }
   put(b.detector_file, to_onnx_bytes(b.detector));
   b.format_version = kBundleFormatVersion;
-  json m = {
-      {"format", kBundleFormat},
-      {"format_version", kBundleFormatVersion},
-      {"arch", arch_json(b.arch)},
-      {"input",
-       {{"layout", "NCHW"},
-        {"channels", "RGB"},
-        {"height_px", b.arch.image_px},
-        {"width_px", b.arch.image_px},
-        {"scale", 1.0 / 255.0},
-        {"offset", 0.0},
-        {"meaning", "float = uint8 * scale + offset; frame_t = current, frame_prev = previous"}}},
-      {"action_scaling",
-       {{"thrust_xy_max_n", b.action_scaling.thrust_xy_max_n},
-        {"thrust_z_max_n", b.action_scaling.thrust_z_max_n},
-        {"mapping",
-         "Fx = a0*thrust_xy_max_n, Fy = a1*thrust_xy_max_n, Fz = (a2+1)/2*thrust_z_max_n"}}},
-      {"agents", agents},
-      {"detector",
-       {{"file", b.detector_file},
-        {"input", kShapInput},
-        {"output", kAttackProb},
-        {"threshold", b.detector_threshold}}},
-      {"training",
-       {{"command", b.training.command},
-        {"seed", b.training.seed},
-        {"wall_time_s", b.training.wall_time_s},
-        {"evaluation", b.training.evaluation}}},
-      {"scenario_sha256", b.scenario_sha256},
-      {"files", b.file_sha256}};
+  json m = {{"format", kBundleFormat},
+            {"format_version", kBundleFormatVersion},
+            {"arch", arch_json(b.arch)},
+            {"input",
+             {{"layout", "NCHW"},
+              {"channels", "RGB"},
+              {"height_px", b.arch.image_px},
+              {"width_px", b.arch.image_px},
+              {"scale", 1.0 / 255.0},
+              {"offset", 0.0},
+              {"meaning",
+               "float = uint8 * scale + offset; frame_t = current, frame_prev = the frame "
+               "agents[k].frame_gap_steps control periods earlier"}}},
+            {"action_scaling",
+             {{"thrust_xy_max_n", b.action_scaling.thrust_xy_max_n},
+              {"thrust_z_max_n", b.action_scaling.thrust_z_max_n},
+              {"mapping",
+               "Fx = a0*thrust_xy_max_n, Fy = a1*thrust_xy_max_n, Fz = (a2+1)/2*thrust_z_max_n"}}},
+            {"agents", agents},
+            {"detector",
+             {{"file", b.detector_file},
+              {"input", kShapInput},
+              {"output", kAttackProb},
+              {"threshold", b.detector_threshold}}},
+            {"training",
+             {{"command", b.training.command},
+              {"seed", b.training.seed},
+              {"wall_time_s", b.training.wall_time_s},
+              {"evaluation", b.training.evaluation}}},
+            {"scenario_sha256", b.scenario_sha256},
+            {"files", b.file_sha256}};
   write_file_atomic(dir / kManifestFile, m.dump(2) + "\n");
 }
 
@@ -353,6 +355,12 @@ Bundle read_bundle(const fs::path& dir) {
     a.band.max_m =
         r.number_or_inf(agents[i], "altitude_max_m", p, std::numeric_limits<double>::infinity());
     if (!(a.band.min_m < a.band.max_m)) r.fail(p + "altitude_min_m", "band is empty (min >= max)");
+    if (b.format_version >= 3) {
+      a.frame_gap_steps = r.get<int>(agents[i], "frame_gap_steps", p, "an integer");
+      if (a.frame_gap_steps < 1 || a.frame_gap_steps > kMaxFrameGapSteps)
+        r.fail(p + "frame_gap_steps",
+               "expected 1.." + std::to_string(kMaxFrameGapSteps) + " control periods");
+    }
     const std::string f = (dir / a.file).string();
     a.graph = from_onnx_bytes(load(a.file, p + "file"), f);
     expect_io(a.graph, f, true, kFrameT, {-1, 3, px, px});
@@ -411,7 +419,7 @@ Bundle read_bundle(const fs::path& dir) {
 }
 
 Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
-                          int background_samples) {
+                          int background_samples, const std::vector<int>& frame_gap_steps) {
   arch.validate();
   Rng rng(seed);
   Bundle b;
@@ -425,6 +433,8 @@ Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
     AgentModel a;
     a.index = k;
     a.band = bands[static_cast<std::size_t>(k - 1)];
+    if (static_cast<std::size_t>(k) <= frame_gap_steps.size())
+      a.frame_gap_steps = frame_gap_steps[static_cast<std::size_t>(k - 1)];
     a.file = "agent" + std::to_string(k) + ".onnx";
     a.graph = agent_graph(actor, arch, "agent" + std::to_string(k));
     b.agents.push_back(std::move(a));

@@ -18,7 +18,9 @@
 
 namespace jezero::nn {
 
-inline constexpr int kBundleFormatVersion = 2;
+inline constexpr int kBundleFormatVersion = 3;
+// Largest frame gap an agent may have (sim::kMaxFrameGapSteps is the same).
+inline constexpr int kMaxFrameGapSteps = 50;
 // Oldest format read_bundle accepts (1: one background for all agents).
 inline constexpr int kBundleOldestFormatVersion = 1;
 inline constexpr const char* kBundleFormat = "jezero-model-bundle";
@@ -34,6 +36,10 @@ struct AgentModel {
   AltitudeBand band;
   std::string file;  // relative to the bundle folder
   Graph graph;
+  // frame_prev is the frame this many control periods before frame_t (no
+  // earlier than the descent's first): the agent's input contract, which the
+  // flight executive keeps (format 3; 1 before, the paper's I_(t-1)).
+  int frame_gap_steps = 1;
   // DeepSHAP background of this agent: its own features on states of its
   // band (each agent's features mean different things).
   std::string background_file;  // relative to the bundle folder; "backgroundK.json"
@@ -74,9 +80,11 @@ Bundle read_bundle(const std::filesystem::path& dir);
 
 // A bundle with randomly initialised networks (deterministic in seed): the
 // code generator can start before training exists and tests use tiny ones.
-// Agent k's background is the features of agent k on random frames.
+// Agent k's background is the features of agent k on random frames; its
+// frame gap is frame_gap_steps[k-1] (1 where the list ends).
 Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents = 3,
-                          int background_samples = 64);
+                          int background_samples = 64,
+                          const std::vector<int>& frame_gap_steps = {});
 
 // The default altitude bands of agents 1..3 (scenario [episode]): above
 // agent1_above_m, between, below agent3_below_m.

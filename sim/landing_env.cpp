@@ -1,5 +1,8 @@
 #include "sim/landing_env.hpp"
 
+#include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "sim/frame_attack.hpp"
@@ -13,6 +16,31 @@ LandingEnv::LandingEnv(const Scenario& scenario, std::shared_ptr<const Terrain> 
   const int n = scenario.camera.image_px;
   obs_.current = cv::Mat(n, n, CV_8UC3, cv::Scalar::all(0));
   obs_.previous = cv::Mat(n, n, CV_8UC3, cv::Scalar::all(0));
+  const auto& gap = scenario.episode.frame_gap_steps;
+  history_.resize(static_cast<std::size_t>(*std::max_element(gap.begin(), gap.end()) + 1));
+  for (auto& m : history_) m = cv::Mat(n, n, CV_8UC3, cv::Scalar::all(0));
+}
+
+double LandingEnv::take_frame() {
+  const double black = camera_.render(state_.p_m, obs_.current);
+  const int slots = static_cast<int>(history_.size());
+  newest_ = (newest_ + 1) % slots;
+  obs_.current.copyTo(history_[static_cast<std::size_t>(newest_)]);
+  ++taken_;
+  const int gap = scenario_.episode.frame_gap_steps[static_cast<std::size_t>(agent() - 1)];
+  previous_back_ = std::min(gap, taken_ - 1);
+  recent_frame(previous_back_).copyTo(obs_.previous);
+  return black;
+}
+
+const cv::Mat& LandingEnv::recent_frame(int steps_back) const {
+  const int slots = static_cast<int>(history_.size());
+  if (steps_back < 0 || steps_back >= std::min(slots, taken_)) {
+    throw std::out_of_range("LandingEnv::recent_frame: " + std::to_string(steps_back) +
+                            " steps back, " + std::to_string(std::min(slots, taken_) - 1) +
+                            " kept");
+  }
+  return history_[static_cast<std::size_t>((newest_ - steps_back + slots) % slots)];
 }
 
 const Observation& LandingEnv::reset(std::uint64_t seed) {
@@ -26,8 +54,8 @@ const Observation& LandingEnv::reset_to(const LanderState& state, double v0_mps)
   steps_ = 0;
   last_ = StepResult{};
   last_.agent = agent();
-  last_.black_fraction = camera_.render(state_.p_m, obs_.current);
-  obs_.current.copyTo(obs_.previous);  // no earlier frame: I_(t-1) = I_t
+  taken_ = 0;
+  last_.black_fraction = take_frame();  // no earlier frame: I_(t-1) = I_t
   apply_tamper();
   return observation();
 }
@@ -74,9 +102,7 @@ const StepResult& LandingEnv::step_thrust(const Eigen::Vector3d& thrust_n) {
   if (out_of_fuel) fall_without_fuel();
   ++steps_;
 
-  // Camera: the new frame becomes I_t, the old one I_(t-1).
-  std::swap(obs_.current, obs_.previous);
-  r.black_fraction = camera_.render(state_.p_m, obs_.current);
+  r.black_fraction = take_frame();
   apply_tamper();
   const bool lost = !contact && r.black_fraction >= scenario_.camera.lost_black_fraction;
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "sim/camera.hpp"
 #include "sim/dynamics.hpp"
@@ -17,6 +18,8 @@
 namespace jezero::sim {
 
 // Paper Eq. 13: [I_t, I_(t-1)], each image_px x image_px RGB uint8 (CV_8UC3).
+// I_(t-1) is the frame [episode] frame_gap_steps of the flying agent back,
+// or the oldest since the episode start when fewer were taken.
 struct Observation {
   cv::Mat current;
   cv::Mat previous;
@@ -59,6 +62,12 @@ class LandingEnv {
     obs_.current.copyTo(seen_.current);
     obs_.previous.copyTo(seen_.previous);
   }
+  // How many control periods back the observation's previous frame was
+  // taken (0 on the first step of an episode).
+  int previous_steps_back() const { return previous_back_; }
+  // The camera's frame `steps_back` periods ago (0: the current one), for
+  // 0 <= steps_back <= previous_steps_back() at least.
+  const cv::Mat& recent_frame(int steps_back) const;
   const LanderState& state() const { return state_; }
   const StepResult& last() const { return last_; }
   double v0_mps() const { return v0_; }
@@ -75,6 +84,7 @@ class LandingEnv {
   bool touched_ground() const;
   void fall_without_fuel();
   void apply_tamper();
+  double take_frame();  // renders I_t, keeps it, picks I_(t-1); the black fraction
 
   Scenario scenario_;
   std::shared_ptr<const Terrain> terrain_;
@@ -84,6 +94,10 @@ class LandingEnv {
   double v0_ = 0.0;
   int steps_ = 0;
   Observation obs_;
+  std::vector<cv::Mat> history_;  // ring of the newest max(frame_gap_steps) + 1 frames
+  int newest_ = 0;                // history_ slot of the current frame
+  int taken_ = 0;                 // frames since the episode start
+  int previous_back_ = 0;
   Observation seen_;  // what a tamper left for the agent
   CameraTamper* tamper_ = nullptr;
   StepResult last_;

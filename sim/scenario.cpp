@@ -271,6 +271,8 @@ void read_episode(Section s, EpisodeParams& p) {
   if (p.agent3_below_m >= p.agent1_above_m) {
     s.fail("agent3_below_m", "expected below agent1_above_m");
   }
+  auto gap = s.integers("frame_gap_steps", 3, 3, 1, kMaxFrameGapSteps);
+  std::copy(gap.begin(), gap.end(), p.frame_gap_steps.begin());
   s.finish();
 }
 

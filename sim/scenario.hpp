@@ -11,6 +11,10 @@
 
 namespace jezero::sim {
 
+// Upper bound of [episode] frame_gap_steps: the flight executive keeps this
+// many frames plus the newest (target/executive.hpp).
+inline constexpr int kMaxFrameGapSteps = 50;
+
 // A closed interval [lo, hi] from which initial values are drawn uniformly.
 struct Range {
   double lo{};
@@ -95,6 +99,11 @@ struct EpisodeParams {
   double max_time_s{};      // s, time limit (truncation)
   double agent1_above_m{};  // m, agent 1 acts above this altitude
   double agent3_below_m{};  // m, agent 3 acts below this altitude
+  // Per agent: I_(t-1) of Eq. 13 is the frame this many control periods
+  // back (no earlier than the episode start). 1 is the paper's; band 1 needs
+  // more, as 20 m/s moves its 24 px view by 0.1 px per period
+  // (docs/training.md).
+  std::array<int, 3> frame_gap_steps{1, 1, 1};
 };
 
 struct BaselineParams {

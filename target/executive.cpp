@@ -7,15 +7,22 @@ namespace jezero::target {
 void GncTask::activate(std::int32_t altitude_cm, GncCommand& out) {
   ++cycle_;
   const std::uint8_t* frame_t = frames_[current_];
-  const std::uint8_t* frame_prev = first_ && !hold_ ? frame_t : frames_[current_ ^ 1U];
+  // select_agent returns 1..kAgents for every altitude.
+  const auto gap =
+      static_cast<std::uint32_t>(gen::kFrameGapSteps[gen::select_agent(altitude_cm) - 1]);
+  const std::uint32_t back = gap < taken_ ? gap : taken_;
+  const std::uint32_t back_slot = current_ >= back ? current_ - back : current_ + kSlots - back;
+  const std::uint8_t* frame_prev = hold_ ? frames_[next_slot(current_)] : frames_[back_slot];
   FeaturesMessage& msg = links_.features.back();
   msg.cycle = cycle_;
   msg.agent = gen::gnc_step(frame_t, frame_prev, altitude_cm, msg.features, out.actions_q15);
   out.cycle = cycle_;
   out.agent = msg.agent;
   links_.features.publish();
-  if (!hold_) current_ ^= 1U;  // this frame is the next activation's previous one
-  first_ = false;
+  if (!hold_) {  // this frame joins the history
+    current_ = next_slot(current_);
+    taken_ += taken_ + 1U < kSlots ? 1U : 0U;
+  }
 
   if (links_.decision.take()) {
     last_decision_ = links_.decision.front();

@@ -1,9 +1,10 @@
 #pragma once
 // The flight executive (docs/wcet.md): two rate groups, one per core, each
 // a passive component the platform activates once per control period.
-//   GncTask (core 0): the newest camera frame and the one before, the agent
-//     for the altitude, extractor and actor head (generated gnc_step); hands
-//     the agent and its 16 features to the monitor.
+//   GncTask (core 0): the newest camera frame and the one the agent for the
+//     altitude pairs it with (kFrameGapSteps of that agent back, from a ring
+//     of kFrameHistory frames), extractor and actor head (generated
+//     gnc_step); hands the agent and its 16 features to the monitor.
 //   MonitorTask (core 1): DeepSHAP of that agent's head and the LSTM detector
 //     (generated monitor_step) on the newest features; hands the decision
 //     back, which the GNC task reports with its next command.
@@ -61,25 +62,31 @@ class GncTask {
  public:
   explicit GncTask(Links& links) : links_(links) {}
   // The buffer the camera fills (HWC RGB, kFrameBytes) before the next
-  // activation; the frame before it is kept by the task.
+  // activation; the frames before it are kept by the task.
   std::uint8_t* camera_frame() { return frames_[current_]; }
-  // For harnesses that replay recorded pairs: the previous frame's buffer.
-  std::uint8_t* previous_frame() { return frames_[current_ ^ 1U]; }
-  // One control period. On the first activation the previous frame is the
-  // current one (the simulator's episode start does the same).
+  // For harnesses that replay recorded pairs (with hold_frames): the buffer
+  // the next activation takes as the previous frame.
+  std::uint8_t* previous_frame() { return frames_[next_slot(current_)]; }
+  // One control period. The previous frame is the one kFrameGapSteps of the
+  // agent back, or the oldest since the first activation when fewer were
+  // taken (on the first, the current one: the simulator does the same).
   void activate(std::int32_t altitude_cm, GncCommand& out);
   // Harness support: forget the frame history (next activation is a first).
-  void restart() { first_ = true; }
+  void restart() { taken_ = 0; }
   // For replaying recorded pairs: the next activation uses both buffers as
   // they are and does not rotate them afterwards.
   void hold_frames(bool hold) { hold_ = hold; }
 
  private:
   Links& links_;
-  std::uint8_t frames_[2][gen::kFrameBytes] = {};
-  std::uint32_t current_ = 0;
+  static constexpr std::uint32_t kSlots = gen::kFrameHistory;
+  static_assert(kSlots >= 2, "the ring holds the current frame and at least one before it");
+  static std::uint32_t next_slot(std::uint32_t s) { return s + 1U == kSlots ? 0U : s + 1U; }
+
+  std::uint8_t frames_[kSlots][gen::kFrameBytes] = {};
+  std::uint32_t current_ = 0;  // slot the camera fills
+  std::uint32_t taken_ = 0;    // frames before the current one, up to kSlots - 1
   std::uint32_t cycle_ = 0;
-  bool first_ = true;
   bool hold_ = false;
   DecisionMessage last_decision_{};
   bool decision_valid_ = false;

@@ -7,6 +7,7 @@ add_library(jezero_trainer
   attack_flight.cpp
   attack_gradient.cpp
   attack_tamper.cpp
+  bundle_scenario.cpp
   detector_training.cpp
   demonstrations.cpp
   estimator.cpp

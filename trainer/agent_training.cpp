@@ -17,6 +17,7 @@
 #include "trainer/archive.hpp"
 #include "trainer/dagger.hpp"
 #include "trainer/estimator.hpp"
+#include "trainer/frame_chain.hpp"
 #include "trainer/learning_curve.hpp"
 #include "trainer/replay.hpp"
 #include "trainer/sac.hpp"
@@ -129,7 +130,7 @@ std::vector<std::int64_t> add_demonstrations(ReplayBuffer& rb, const BandData& d
     Transition t;
     t.frame_prev = id[static_cast<std::size_t>(s.prev)];
     t.frame_t = ensure(s.cur, s.prev);
-    t.frame_next = ensure(s.next, s.cur);
+    t.frame_next = ensure(s.next, s.next_prev);
     t.state.assign(s.state, s.state + kCriticStateDim);
     t.next_state.assign(s.next_state, s.next_state + kCriticStateDim);
     for (int i = 0; i < 3; ++i) t.action[i] = s.action[i];
@@ -406,15 +407,20 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     last_ckpt = Clock::now();
   };
 
-  std::int64_t cur = -1, prev = -1;
+  FrameChain<std::int64_t> chain;
   double ep_return = 0;
   int ep_steps = 0;
   auto start_episode = [&] {
     reset_at_start(10, static_cast<std::uint64_t>(episodes), rng.next());
-    // After a reset I_(t-1) = I_t: one frame, its own predecessor.
-    const std::uint8_t* first = env.observation().current.ptr<std::uint8_t>();
-    cur = rb.add_frame(first, -1, enc(first, first));
-    prev = cur;
+    // The frames back to I_(t-k) (after a reset, I_t alone: its own
+    // predecessor). Only the newest one's features are read.
+    std::int64_t oldest_id = -1;
+    const std::uint8_t* oldest = env.observation().previous.ptr<std::uint8_t>();
+    chain.enter(env, [&](const std::uint8_t* bytes) {
+      const std::int64_t id = rb.add_frame(bytes, oldest_id, enc(bytes, oldest));
+      if (oldest_id < 0) oldest_id = id;
+      return id;
+    });
     ep_return = 0;
     ep_steps = 0;
   };
@@ -425,6 +431,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   Progress progress("agent " + std::to_string(k) + " SAC", env_steps, "steps");
   while (step < env_steps) {
     const sim::LanderState before = env.state();
+    const std::int64_t cur = chain.current(), prev = chain.previous();
     const Eigen::Vector3f a = sac.explore(rb.features(cur), rng);
     const sim::StepResult& r = env.step(a.cast<double>());
     Transition t;
@@ -434,8 +441,9 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     encode_critic_state(sc, k, env.state(), env.v0_mps(), t.next_state.data());
     const sim::Observation& o = env.observation();
     const std::int64_t next =
-        rb.add_frame(o.current.ptr<std::uint8_t>(), cur,
+        rb.add_frame(o.current.ptr<std::uint8_t>(), chain.previous_after(env),
                      enc(o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>()));
+    chain.push(next, env);
     t.frame_t = cur;
     t.frame_prev = prev;
     t.frame_next = next;
@@ -454,9 +462,6 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
           {step, ep_return, ep_steps, outcome, stats.critic_loss, stats.alpha, stats.entropy});
       ++episodes;
       start_episode();
-    } else {
-      prev = cur;
-      cur = next;
     }
     if (rb.size() >= warmup) {
       for (int u = 0; u < tp.sac_updates_per_step; ++u) {

@@ -1,13 +1,15 @@
 #include "trainer/attack_flight.hpp"
 
 #include "nn/export.hpp"
+#include "trainer/bundle_scenario.hpp"
 #include "trainer/shap_dataset.hpp"
 
 namespace jezero::trainer {
 
-BundleAgents BundleAgents::load(const std::filesystem::path& dir) {
+BundleAgents BundleAgents::load(const std::filesystem::path& dir, const sim::Scenario& sc) {
   BundleAgents a;
   a.bundle = nn::read_bundle(dir);
+  check_frame_gaps(a.bundle, dir.string(), sc);
   for (const nn::AgentModel& m : a.bundle.agents) {
     a.actors.push_back(nn::actor_from_graph(m.graph, a.bundle.arch, m.file));
     a.explainers.emplace_back(nn::actor_head_from_graph(m.graph, m.file),

@@ -26,7 +26,8 @@ struct BundleAgents {
   nn::Bundle bundle;
   std::vector<nn::Actor<float>> actors;   // actors[k - 1] = agent k (for the attacks)
   std::vector<ShapExplainer> explainers;  // per agent, against its own background
-  static BundleAgents load(const std::filesystem::path& dir);
+  // Refuses (InputError) agents trained on other frame gaps than `sc` makes.
+  static BundleAgents load(const std::filesystem::path& dir, const sim::Scenario& sc);
 };
 
 // SHAP matrix -> detector -> P(attack), batch 1.

@@ -54,9 +54,8 @@ OnPolicyFlights fly_and_label(sim::LandingEnv& env, int k, nn::Actor<float>& act
   Progress progress(fmt::format("agent {} DAgger flights", k), episodes, "flights");
   for (int e = 0; e < episodes; ++e) {
     reset(e);
-    const sim::Observation& o0 = env.observation();
-    std::int32_t prev = data.frames.add_frame(o0.previous.ptr<std::uint8_t>());
-    std::int32_t cur = data.frames.add_frame(o0.current.ptr<std::uint8_t>());
+    FrameChain<std::int32_t> chain;
+    enter_segment(data, env, chain);
     std::string outcome;
     while (outcome.empty()) {
       const sim::LanderState s = env.state();
@@ -66,10 +65,8 @@ OnPolicyFlights fly_and_label(sim::LandingEnv& env, int k, nn::Actor<float>& act
       Eigen::Vector3d a(run.action()[0], run.action()[1], run.action()[2]);
       if (rng.uniform() < expert_share) a = label;
       const sim::StepResult& r = env.step(a);
-      const std::int32_t next = record_step(data, env, k, s, cur, prev, a, label, r);
+      record_step(data, env, k, s, chain, a, label, r);
       ++out.steps;
-      prev = cur;
-      cur = next;
       outcome = band_exit(r, k);
     }
     ++out.outcomes[outcome];

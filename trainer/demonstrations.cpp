@@ -39,18 +39,23 @@ BandData load_band(std::istream& in) {
   return b;
 }
 
-std::int32_t record_step(BandData& data, const sim::LandingEnv& env, int k,
-                         const sim::LanderState& before, std::int32_t cur, std::int32_t prev,
-                         const Eigen::Vector3d& action, const Eigen::Vector3d& expert,
-                         const sim::StepResult& r) {
+void enter_segment(BandData& data, const sim::LandingEnv& env, FrameChain<std::int32_t>& chain) {
+  chain.enter(env, [&](const std::uint8_t* bytes) { return data.frames.add_frame(bytes); });
+}
+
+void record_step(BandData& data, const sim::LandingEnv& env, int k, const sim::LanderState& before,
+                 FrameChain<std::int32_t>& chain, const Eigen::Vector3d& action,
+                 const Eigen::Vector3d& expert, const sim::StepResult& r) {
   const sim::Scenario& sc = env.scenario();
   float targets[kEstimatorTargets];
   encode_estimator_targets(sc, k, before, env.v0_mps(), targets);
-  data.frames.add_sample(cur, prev, targets);
   DemoStep d;
-  d.cur = cur;
-  d.prev = prev;
+  d.cur = chain.current();
+  d.prev = chain.previous();
+  data.frames.add_sample(d.cur, d.prev, targets);
   d.next = data.frames.add_frame(env.observation().current.ptr<std::uint8_t>());
+  chain.push(d.next, env);
+  d.next_prev = chain.previous();
   encode_critic_state(sc, k, before, env.v0_mps(), d.state);
   encode_critic_state(sc, k, env.state(), env.v0_mps(), d.next_state);
   for (int i = 0; i < 3; ++i) {
@@ -60,7 +65,6 @@ std::int32_t record_step(BandData& data, const sim::LandingEnv& env, int k,
   d.reward = static_cast<float>(r.reward.total());
   d.terminal = sim::is_terminal(r.outcome);
   data.steps.push_back(d);
-  return d.next;
 }
 
 std::string band_exit(const sim::StepResult& r, int k) {
@@ -85,15 +89,14 @@ std::vector<BandData> collect_demonstrations(sim::LandingEnv& env, int episodes,
     env.reset(training_seed(seed, 1, static_cast<std::uint64_t>(e)));
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     int band = 0;  // agent of the current segment (0: none yet)
-    std::int32_t cur = -1, prev = -1;
+    FrameChain<std::int32_t> chain;
     while (!env.done()) {
       const int k = env.agent();
       BandData& bd = bands[static_cast<std::size_t>(k - 1)];
       const sim::LanderState s = env.state();
       if (k != band) {  // entering a band: its first observation
         bd.entries.push_back({s, env.v0_mps()});
-        prev = bd.frames.add_frame(env.observation().previous.ptr<std::uint8_t>());
-        cur = bd.frames.add_frame(env.observation().current.ptr<std::uint8_t>());
+        enter_segment(bd, env, chain);
         band = k;
       }
       for (int i = 0; i < 3; ++i) n[i] = keep * n[i] + fresh * noise * rng.normal();
@@ -101,9 +104,7 @@ std::vector<BandData> collect_demonstrations(sim::LandingEnv& env, int episodes,
       const Eigen::Vector3d a = (expert + n).cwiseMax(-1).cwiseMin(1);
       const sim::StepResult& r = env.step(a);
       ++steps;
-      const std::int32_t next = record_step(bd, env, k, s, cur, prev, a, expert, r);
-      prev = cur;
-      cur = next;
+      record_step(bd, env, k, s, chain, a, expert, r);
       if (r.agent != k) band = 0;  // left the band: the next step opens a new segment
     }
     progress.update(e + 1, fmt::format("{} steps", steps));

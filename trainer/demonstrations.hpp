@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim/landing_env.hpp"
+#include "trainer/frame_chain.hpp"
 #include "trainer/frame_set.hpp"
 #include "trainer/state_encoding.hpp"
 
@@ -24,6 +25,7 @@ struct HandOver {
 // next frame; indices into the band's FrameSet.
 struct DemoStep {
   std::int32_t cur = 0, prev = 0, next = 0;
+  std::int32_t next_prev = 0;  // the previous frame of the next observation
   float state[kCriticStateDim] = {}, next_state[kCriticStateDim] = {};
   float action[3] = {};         // as flown: the baseline's plus exploration noise
   float expert_action[3] = {};  // the baseline's own (behaviour-cloning target)
@@ -42,14 +44,15 @@ struct BandData {
 void save_band(std::ostream& o, const BandData& b);
 BandData load_band(std::istream& in);
 
-// Stores the step just flown in band k from `before` with observation
-// (cur, prev) into `data`: the estimator sample of `before`, the new current
-// frame, and a DemoStep with `action` as flown and the baseline's own
-// `expert`. Returns the new frame's index (the next step's cur).
-std::int32_t record_step(BandData& data, const sim::LandingEnv& env, int k,
-                         const sim::LanderState& before, std::int32_t cur, std::int32_t prev,
-                         const Eigen::Vector3d& action, const Eigen::Vector3d& expert,
-                         const sim::StepResult& r);
+// Stores the step just flown in band k from `before` with the observation
+// `chain` refers to into `data`: the estimator sample of `before`, the new
+// current frame (pushed onto `chain`), and a DemoStep with `action` as flown
+// and the baseline's own `expert`.
+void record_step(BandData& data, const sim::LandingEnv& env, int k, const sim::LanderState& before,
+                 FrameChain<std::int32_t>& chain, const Eigen::Vector3d& action,
+                 const Eigen::Vector3d& expert, const sim::StepResult& r);
+// Opens a segment of band data at the environment's observation.
+void enter_segment(BandData& data, const sim::LandingEnv& env, FrameChain<std::int32_t>& chain);
 
 // How a flight of band k ended at step result r ("handed_over",
 // "climbed_out" or the outcome's name), or "" while it goes on in the band.

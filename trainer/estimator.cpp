@@ -37,7 +37,9 @@ void split_by_flight(const FrameSet& data, double validation_fraction, std::vect
   bool held = false;
   for (int i = 0; i < data.samples(); ++i) {
     const auto u = static_cast<std::size_t>(i);
-    const bool starts = i == 0 || data.previous[u] != data.current[u - 1];
+    // Within a segment I_(t-k) was stored before I_(t-1); a new segment's
+    // frames all come after the last one's.
+    const bool starts = i == 0 || data.previous[u] > data.current[u - 1];
     if (starts) held = mix(static_cast<std::uint64_t>(data.current[u])) < threshold;
     (held ? val : train).push_back(i);
   }

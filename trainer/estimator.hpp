@@ -25,7 +25,8 @@ struct EstimatorReport {
 };
 
 // Splits the samples of `data` into training and validation by flight
-// segment (a run of samples whose I_(t-1) is the previous sample's I_t), so
+// segment (a run of samples whose previous frame was stored no later than
+// the previous sample's I_t), so
 // the validation error is that on flights the estimator never saw; frames of
 // one flight are nearly alike and a per-sample split would report
 // memorisation. A segment is held out when a hash of its first frame's index

@@ -49,7 +49,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
                                  std::shared_ptr<const sim::Terrain> terrain,
                                  const Table6Options& o) {
   const sim::DetectorParams& dp = sc.detector;
-  BundleAgents agents = BundleAgents::load(o.bundle_dir);
+  BundleAgents agents = BundleAgents::load(o.bundle_dir, sc);
   const nn::Bundle& b = agents.bundle;
   DetectorMonitor monitor(nn::detector_from_graph(b.detector, b.arch, b.detector_file),
                           b.detector_threshold);

@@ -204,7 +204,7 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
                                  std::shared_ptr<const sim::Terrain> terrain,
                                  const ShapDatasetOptions& opt) {
   const sim::DetectorParams& p = sc.detector;
-  BundleAgents agents = BundleAgents::load(opt.bundle_dir);
+  BundleAgents agents = BundleAgents::load(opt.bundle_dir, sc);
   // The data depend on the agents and their backgrounds, not on the detector
   // (which train-detector replaces).
   std::string bundle_sha;

@@ -141,6 +141,7 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
     nn::AgentModel a;
     a.index = k;
     a.band = bands[static_cast<std::size_t>(k - 1)];
+    a.frame_gap_steps = sc.episode.frame_gap_steps[static_cast<std::size_t>(k - 1)];
     a.file = "agent" + std::to_string(k) + ".onnx";
     a.graph =
         nn::agent_graph(actors[static_cast<std::size_t>(k - 1)], arch, "agent" + std::to_string(k));

@@ -8,6 +8,7 @@
 #include "common/atomic_file.hpp"
 #include "common/sha256.hpp"
 #include "nn/bundle.hpp"
+#include "trainer/bundle_scenario.hpp"
 
 namespace jezero::verify {
 namespace {
@@ -69,8 +70,9 @@ nlohmann::json errors_json(const codegen::ErrorFigures& e) {
 codegen::Generated generate_into(const std::filesystem::path& bundle_dir, const sim::Scenario& sc,
                                  const std::string& scenario_label, const CalibrationSettings& cal,
                                  const std::filesystem::path& generated_dir) {
-  const codegen::Calibration c =
-      sim_calibration(sc, scenario_label, nn::read_bundle(bundle_dir), cal);
+  const nn::Bundle b = nn::read_bundle(bundle_dir);
+  trainer::check_frame_gaps(b, bundle_dir.string(), sc);
+  const codegen::Calibration c = sim_calibration(sc, scenario_label, b, cal);
   codegen::QuantiseOptions qo;
   qo.shap_frames = cal.shap_frames;
   codegen::Generated g = codegen::generate(bundle_dir, c.frames, c.note, qo);

@@ -10,6 +10,7 @@
 #include "common/sha256.hpp"
 #include "nn/bundle.hpp"
 #include "sim/terrain.hpp"
+#include "trainer/bundle_scenario.hpp"
 
 namespace jezero::verify {
 
@@ -21,6 +22,7 @@ VerifyOutcome verify_library(const VerifyOptions& o, const FlightBuild& build,
     spdlog::warn("{} was trained on scenario sha256 {}, verifying it on {} ({})", o.bundle.string(),
                  bundle.scenario_sha256.substr(0, 12), o.scenario.string(),
                  sc.sha256.substr(0, 12));
+  trainer::check_frame_gaps(bundle, o.bundle.string(), sc);
   CampaignPlan plan = o.plan;
   if (plan.eps_255.empty()) plan.eps_255 = sc.detector.eps_255;
   const std::vector<PlannedRun> runs = plan_runs(plan);

@@ -20,7 +20,9 @@ sed -e "s#^table = .*#table = \"$top/data/atmosphere/jezero_standin.csv\"#" \
     -e 's/^benign_episodes = .*/benign_episodes = 1/' \
     "$top/configs/jezero.toml" > "$work/configs/tiny.toml"
 
-"$jezero" inspect "$work/bundle" --create-random 1 > /dev/null
+# The random agents take frames as far apart as the scenario makes them.
+gaps=$(sed -n 's/^frame_gap_steps = \[\([0-9, ]*\)\].*/\1/p' "$work/configs/tiny.toml" | tr -d ',')
+"$jezero" inspect "$work/bundle" --create-random 1 --frame-gap-steps $gaps > /dev/null
 "$jezero" train-detector "$work/bundle" --scenario "$work/configs/tiny.toml" --data "$work/data"
 for f in dataset.bin dataset.json detector_report.json plan.sha256 chunks/chunk_00000.bin; do
   [ -s "$work/data/$f" ] || { echo "missing $f"; exit 1; }

@@ -28,7 +28,7 @@ class BundleTest : public ::testing::Test {
            ("jezero_nn_bundle_" +
             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
-    bundle_ = make_random_bundle(test::tiny_arch(), 5, 3, 8);
+    bundle_ = make_random_bundle(test::tiny_arch(), 5, 3, 8, {7, 1});
     write_bundle(dir_, bundle_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -76,8 +76,11 @@ TEST_F(BundleTest, RoundTrip) {
   EXPECT_EQ(b.action_scaling.thrust_z_max_n, 13258.0);
   EXPECT_EQ(b.training.seed, 5u);
   EXPECT_EQ(b.file_sha256, bundle_.file_sha256);
-  EXPECT_EQ(b.format_version, 2);
-  EXPECT_EQ(b.file_sha256.size(), 7u);  // 3 agents + 3 backgrounds + detector
+  EXPECT_EQ(b.format_version, 3);
+  EXPECT_EQ(b.agents[0].frame_gap_steps, 7);
+  EXPECT_EQ(b.agents[1].frame_gap_steps, 1);
+  EXPECT_EQ(b.agents[2].frame_gap_steps, 1);  // past the list: 1
+  EXPECT_EQ(b.file_sha256.size(), 7u);        // 3 agents + 3 backgrounds + detector
   for (std::size_t k = 0; k < 3; ++k) {
     const Background& got = b.agents[k].background;
     EXPECT_EQ(b.agents[k].background_file, "background" + std::to_string(k + 1) + ".json");
@@ -132,13 +135,15 @@ TEST_F(BundleTest, FormatOneReadsTheSharedBackgroundForEveryAgent) {
   set_manifest(m);
   const Bundle b = read_bundle(dir_);
   EXPECT_EQ(b.format_version, 1);
-  for (std::size_t k = 0; k < 3; ++k)
+  for (std::size_t k = 0; k < 3; ++k) {
     EXPECT_EQ(b.agents[k].background.features, bundle_.agents[0].background.features) << k;
-  // Written again, it becomes format 2 with a file per agent.
+    EXPECT_EQ(b.agents[k].frame_gap_steps, 1) << k;  // before format 3: the paper's I_(t-1)
+  }
+  // Written again, it becomes the current format with a file per agent.
   Bundle again = b;
   write_bundle(dir_ / "v2", again);
   const Bundle v2 = read_bundle(dir_ / "v2");
-  EXPECT_EQ(v2.format_version, 2);
+  EXPECT_EQ(v2.format_version, kBundleFormatVersion);
   EXPECT_EQ(v2.agents[2].background.features, bundle_.agents[0].background.features);
 }
 
@@ -148,6 +153,23 @@ TEST_F(BundleTest, FormatTwoWithoutAgentBackground) {
   set_manifest(m);
   const std::string e = error();
   EXPECT_NE(e.find("agents[1].shap_background"), std::string::npos) << e;
+}
+
+TEST_F(BundleTest, FrameGapIsRequiredAndBoundedFromFormatThree) {
+  json m = manifest();
+  m["agents"][0]["frame_gap_steps"] = 0;
+  set_manifest(m);
+  std::string e = error();
+  EXPECT_NE(e.find("'agents[0].frame_gap_steps': expected 1..50 control periods"),
+            std::string::npos)
+      << e;
+  m["agents"][0].erase("frame_gap_steps");
+  set_manifest(m);
+  e = error();
+  EXPECT_NE(e.find("agents[0].frame_gap_steps"), std::string::npos) << e;
+  m["format_version"] = 2;  // older bundles pair adjacent frames
+  set_manifest(m);
+  EXPECT_EQ(read_bundle(dir_).agents[0].frame_gap_steps, 1);
 }
 
 TEST_F(BundleTest, RepeatedFileNamesAreRefusedOnWrite) {

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
+#include <stdexcept>
+#include <vector>
 
 #include "scenario_fixture.hpp"
 #include "sim/baseline_controller.hpp"
@@ -112,6 +115,52 @@ TEST_F(LandingEnvTest, ObservationIsCurrentAndPreviousFrame) {
   const cv::Mat first = o0.current.clone();
   env_.step_thrust(V::Zero());
   EXPECT_EQ(cv::norm(env_.observation().previous, first, cv::NORM_INF), 0.0);
+}
+
+// The flat field with a random colour per 50 m cell: frames change as the
+// lander moves.
+std::shared_ptr<const Terrain> textured_field() {
+  TerrainGrid g;
+  g.spacing_m = 50.0;
+  g.nx = g.ny = 121;
+  g.x0_m = g.y0_m = -3000.0;
+  g.height_m.assign(static_cast<std::size_t>(g.nx * g.ny), 0.0F);
+  g.rgba.assign(static_cast<std::size_t>(4 * g.nx * g.ny), 255);
+  std::uint32_t h = 12345;
+  for (std::size_t i = 0; i < g.rgba.size(); i += 4) {
+    for (std::size_t c = 0; c < 3; ++c) {
+      h = h * 1664525U + 1013904223U;
+      g.rgba[i + c] = static_cast<std::uint8_t>(h >> 24);
+    }
+  }
+  return std::make_shared<const Terrain>(Terrain::from_grid(std::move(g), SurfaceDetail{}));
+}
+
+TEST_F(LandingEnvTest, PreviousFrameIsTheFlyingAgentsGapBack) {
+  Scenario sc = scenario_;
+  sc.episode.frame_gap_steps = {4, 1, 1};
+  LandingEnv env(sc, textured_field());
+  // Agent 1 for three steps, then agent 2 below 400 m.
+  std::vector<cv::Mat> frames{env.reset_to(at({0, 0, 430}, {25, 0, -40}), 50.0).current.clone()};
+  EXPECT_EQ(env.previous_steps_back(), 0);
+  int agent1_steps = 0, agent2_steps = 0;
+  for (int t = 1; t <= 10; ++t) {
+    env.step_thrust(V::Zero());
+    frames.push_back(env.observation().current.clone());
+    ASSERT_GT(cv::norm(frames[t], frames[t - 1], cv::NORM_INF), 0.0) << "frames must differ";
+    const int back = env.agent() == 1 ? std::min(4, t) : 1;
+    (env.agent() == 1 ? agent1_steps : agent2_steps) += 1;
+    EXPECT_EQ(env.previous_steps_back(), back) << t;
+    EXPECT_EQ(cv::norm(env.observation().previous, frames[t - back], cv::NORM_INF), 0.0) << t;
+    EXPECT_EQ(cv::norm(env.recent_frame(back), frames[t - back], cv::NORM_INF), 0.0) << t;
+  }
+  EXPECT_GE(agent1_steps, 2);
+  EXPECT_GE(agent2_steps, 2);
+  EXPECT_THROW(env.recent_frame(5), std::out_of_range);  // the ring holds 4 + 1
+  // A new descent forgets the old frames.
+  env.reset_to(at({0, 0, 800}, {25, 0, -40}), 50.0);
+  EXPECT_EQ(env.previous_steps_back(), 0);
+  EXPECT_THROW(env.recent_frame(1), std::out_of_range);
 }
 
 TEST_F(LandingEnvTest, ResetIsDeterministicPerSeed) {

@@ -78,6 +78,21 @@ TEST(Scenario, InconsistentValuesRefused) {
               HasSubstr("low <= high"));
 }
 
+TEST(Scenario, FrameGapIsOnePerAgentWithinTheExecutivesRing) {
+  const Scenario s = shipped_scenario();
+  EXPECT_GT(s.episode.frame_gap_steps[0], 1);  // band 1 (docs/training.md)
+  EXPECT_EQ(s.episode.frame_gap_steps[1], 1);
+  EXPECT_EQ(s.episode.frame_gap_steps[2], 1);
+  const std::string key =
+      "frame_gap_steps = [" + std::to_string(s.episode.frame_gap_steps[0]) + ", 1, 1]";
+  EXPECT_THAT(error_of(key, "frame_gap_steps = [0, 1, 1]"),
+              HasSubstr("'episode.frame_gap_steps[0]': expected a value in [1, 50], got 0"));
+  EXPECT_THAT(error_of(key, "frame_gap_steps = [51, 1, 1]"),
+              HasSubstr("'episode.frame_gap_steps[0]': expected a value in [1, 50], got 51"));
+  EXPECT_THAT(error_of(key, "frame_gap_steps = [2, 1]"), HasSubstr("'episode.frame_gap_steps'"));
+  EXPECT_THAT(error_of(key, "frame_gap_steps = [2.5, 1, 1]"), HasSubstr("integers"));
+}
+
 TEST(Scenario, MissingFileNamesIt) {
   try {
     load_scenario("/nonexistent/scenario.toml");

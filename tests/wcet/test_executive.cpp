@@ -3,6 +3,7 @@
 // two tasks against direct calls of the generated steps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstring>
 #include <thread>
@@ -132,6 +133,51 @@ TEST(Executive, TasksMatchTheGeneratedStepsAndHandOver) {
   EXPECT_EQ(g_monitor.last().cycle, 4u);
   EXPECT_EQ(g_monitor.skipped(), 2u);  // cycles 2 and 3
   EXPECT_EQ(g_monitor.judged(), 2u);
+}
+
+TEST(Executive, EachAgentGetsTheFrameItsGapAsksFor) {
+  // The golden fixture's agent 1 pairs frames G periods apart (the shipped
+  // scenario's gap), agents 2 and 3 adjacent ones; the ring holds G + 1.
+  constexpr int G = gen::kFrameGapSteps[0];
+  static_assert(G > 2 && gen::kFrameGapSteps[2] == 1 && gen::kFrameHistory == G + 1);
+  Rng rng(82);
+  constexpr int kFrames = 2 * G + 10;
+  static std::uint8_t f[kFrames][gen::kFrameBytes];
+  for (auto& fr : f) random_frame(rng, fr);
+  const std::int32_t high = 100000, low = 1000;  // agent 1, agent 3
+  g_gnc.restart();
+  std::int16_t feat[gen::kFeatures], act[gen::kActions];
+  // The features the task handed to the monitor (more telling than the
+  // tiny random head's actions, which saturate).
+  auto handed_over = [] {
+    EXPECT_TRUE(g_links.features.take());
+    return g_links.features.front();
+  };
+  for (int i = 0; i < kFrames; ++i) {
+    const bool agent1 = i < G + 10;  // past a full ring, then agent 3
+    const std::int32_t alt = agent1 ? high : low;
+    // Before G frames exist agent 1 gets the oldest one, the first.
+    const int prev = agent1 ? std::max(0, i - G) : i - 1;
+    std::memcpy(g_gnc.camera_frame(), f[i], gen::kFrameBytes);
+    GncCommand c;
+    g_gnc.activate(alt, c);
+    const FeaturesMessage msg = handed_over();
+    EXPECT_EQ(c.agent, gen::gnc_step(f[i], f[prev], alt, feat, act)) << i;
+    EXPECT_EQ(std::memcmp(c.actions_q15, act, sizeof act), 0) << "activation " << i;
+    EXPECT_EQ(std::memcmp(msg.features, feat, sizeof feat), 0) << "activation " << i;
+    // Another frame of the ring would give other features.
+    const int other = agent1 ? std::max(0, i - G + 1) : std::max(0, i - G);
+    if (other != prev) {
+      gen::gnc_step(f[i], f[other], alt, feat, act);
+      EXPECT_NE(std::memcmp(msg.features, feat, sizeof feat), 0) << "activation " << i;
+    }
+  }
+  g_gnc.restart();  // a new descent: the first frame is its own predecessor
+  std::memcpy(g_gnc.camera_frame(), f[5], gen::kFrameBytes);
+  GncCommand c;
+  g_gnc.activate(high, c);
+  gen::gnc_step(f[5], f[5], high, feat, act);
+  EXPECT_EQ(std::memcmp(handed_over().features, feat, sizeof feat), 0);
 }
 
 }  // namespace
