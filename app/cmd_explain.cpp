@@ -60,7 +60,7 @@ void run_explain(ExplainOptions o) {
   const int px = b.arch.image_px;
   nn::Value<double> ft, fp;
   if (!o.state.empty()) {
-    // The simulator's camera at the state, and one control period earlier
+    // The simulator's camera at the state, and the agent's frame gap earlier
     // flown back along the velocity (a hovering lander when none is given).
     if (o.state.size() != 3 && o.state.size() != 6)
       throw InputError("--state", "", "expected X,Y,Z or X,Y,Z,VX,VY,VZ (m, m/s)");
@@ -74,12 +74,19 @@ void run_explain(ExplainOptions o) {
     const Eigen::Vector3d v = o.state.size() == 6
                                   ? Eigen::Vector3d(o.state[3], o.state[4], o.state[5])
                                   : Eigen::Vector3d::Zero();
+    if (o.agent == 0) o.agent = sim::agent_for_altitude(sc.episode, p.z());
+    if (o.agent < 1 || o.agent > static_cast<int>(b.agents.size()))
+      throw InputError(
+          "--agent", "",
+          fmt::format("agent {} does not exist (bundle has 1..{})", o.agent, b.agents.size()));
+    // The previous frame as the agent pairs it: its frame gap back.
+    const double back_s = b.agents[static_cast<std::size_t>(o.agent - 1)].frame_gap_steps *
+                          sc.lander.control_period_s;
     cv::Mat now, before;
     camera.render(p, now);
-    camera.render(p - v * sc.lander.control_period_s, before);
+    camera.render(p - v * back_s, before);
     ft = frame_value(now, px);
     fp = frame_value(before, px);
-    if (o.agent == 0) o.agent = sim::agent_for_altitude(sc.episode, p.z());
   } else {
     if (o.frame_t.empty() || o.frame_prev.empty())
       throw InputError("--frame-t/--frame-prev", "", "give both frames, or --state");
@@ -159,7 +166,8 @@ void register_explain(CLI::App& app) {
       app.add_subcommand("explain", "DeepSHAP matrix (3 actions x 16 features) of a frame pair");
   cmd->add_option("bundle", o->bundle, "model bundle folder")->required();
   cmd->add_option("--frame-t", o->frame_t, "current frame, PNG, RGB, image_px square");
-  cmd->add_option("--frame-prev", o->frame_prev, "previous frame, PNG");
+  cmd->add_option("--frame-prev", o->frame_prev,
+                  "the frame the agent pairs with it (its frame_gap_steps earlier), PNG");
   cmd->add_option("--state", o->state,
                   "instead of frames: X,Y,Z[,VX,VY,VZ] (m, m/s); the simulator renders both")
       ->delimiter(',');

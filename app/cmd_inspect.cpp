@@ -71,8 +71,9 @@ void run_inspect(const InspectOptions& o) {
              b.action_scaling.thrust_xy_max_n, b.action_scaling.thrust_xy_max_n,
              b.action_scaling.thrust_z_max_n);
   for (const auto& a : b.agents) {
-    fmt::print("  agent {} ({}), altitude [{}, {})\n", a.index, a.file, band(a.band.min_m),
-               band(a.band.max_m));
+    fmt::print("  agent {} ({}), altitude [{}, {}), frame_prev {} control period{} back\n", a.index,
+               a.file, band(a.band.min_m), band(a.band.max_m), a.frame_gap_steps,
+               a.frame_gap_steps == 1 ? "" : "s");
     print_graph(a.graph, a.file);
     fmt::print("    DeepSHAP background ({}): {} samples of {} features{}\n", a.background_file,
                a.background.size(), a.background.features.rows(),
