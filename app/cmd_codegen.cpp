@@ -77,6 +77,8 @@ void run_codegen(const CodegenOptions& o) {
     spdlog::info(
         "agent {}: max thrust error {:.3g} N (mean {:.3g}), max SHAP error {:.3g} of {:.3g}",
         a.index, a.thrust_max_n, a.thrust_mean_n, a.shap_max, a.shap_scale);
+  for (const std::string& over : codegen::over_bounds(g.errors))
+    spdlog::warn("over the report's bound: {}", over);
   spdlog::info("wrote {} files to {} (GNC arena {} B, monitor arena {} B)", g.emitted.files.size(),
                o.out, 2 * g.emitted.gnc.words, 2 * g.emitted.monitor.words);
 }

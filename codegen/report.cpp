@@ -116,6 +116,21 @@ void layer_table(std::string& s, const std::vector<QLayer>& ls) {
 
 }  // namespace
 
+std::vector<std::string> over_bounds(const ErrorFigures& e) {
+  std::vector<std::string> out;
+  auto check = [&](int agent, const char* what, double v, double bound) {
+    if (v > bound)
+      out.push_back(fmt::format("agent {}: {} {} > {}", agent, what, num(v), num(bound)));
+  };
+  for (const AgentErrors& a : e.agents) {
+    check(a.index, "max thrust error (N)", a.thrust_max_n, kMaxThrustErrorN);
+    check(a.index, "mean thrust error (N)", a.thrust_mean_n, kMeanThrustErrorN);
+    check(a.index, "max SHAP error", a.shap_max, a.shap_bound);
+    check(a.index, "max P(attack) error", a.p_attack_max, kMaxAttackProbError);
+  }
+  return out;
+}
+
 std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFigures& err,
                             const std::string& calibration_note, std::size_t calibration_frames) {
   const QFlight& q = qz.q;
@@ -172,6 +187,13 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
                      a.frames, num(a.thrust_max_n), num(a.thrust_mean_n), num(a.features_max),
                      a.shap_frames, num(a.shap_max), num(a.shap_rel()), num(a.shap_bound),
                      num(a.shap_mean), num(a.shap_scale), num(a.p_attack_max));
+  const std::vector<std::string> over = over_bounds(err);
+  if (over.empty()) {
+    s += "\nEvery figure is within its bound.\n";
+  } else {
+    s += "\n**Over its bound** (the verifier's closed loop says what it costs):\n\n";
+    for (const std::string& o : over) s += "- " + o + "\n";
+  }
   s += "\nSplit of the max thrust error (N): from the features' error (float head on the fixed "
        "features) and the head's own rounding (fixed head against float head on the same "
        "features).\n\n| agent | from features | head's own |\n|---|---|---|\n";

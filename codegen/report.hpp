@@ -47,6 +47,10 @@ struct ErrorFigures {
 ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& frames,
                             int shap_frames);
 
+// Each figure of `e` above the bound the report states, as a sentence
+// ("agent 3: max P(attack) error 0.0227 > 0.02"); empty when all hold.
+std::vector<std::string> over_bounds(const ErrorFigures& e);
+
 std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFigures& err,
                             const std::string& calibration_note, std::size_t calibration_frames);
 

@@ -68,6 +68,8 @@ PipelineOutcome run_pipeline(const PipelineOptions& o) {
         "{} N), GNC arena {} B, monitor arena {} B",
         g.emitted.files.size(), worst, codegen::kMaxThrustErrorN, 2 * g.emitted.gnc.words,
         2 * g.emitted.monitor.words);
+    for (const std::string& over : codegen::over_bounds(g.errors))
+      s.note += "; over its bound: " + over;
   });
 
   Step build_step{"build", Status::kNotRun, 0, "build/obj", ""};

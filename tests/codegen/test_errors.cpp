@@ -24,6 +24,21 @@ void expect_within_bounds(const ErrorFigures& e) {
         << "agent " << a.index << " (relative " << a.shap_rel() << ")";
     EXPECT_LE(a.p_attack_max, kMaxAttackProbError) << "agent " << a.index;
   }
+  EXPECT_TRUE(over_bounds(e).empty());
+}
+
+TEST(Errors, FiguresOverTheirBoundsAreNamed) {
+  ErrorFigures e;
+  AgentErrors a;
+  a.index = 3;
+  a.thrust_max_n = kMaxThrustErrorN / 2;
+  a.p_attack_max = kMaxAttackProbError + 0.0027;
+  a.shap_bound = 0.1;
+  a.shap_max = 0.05;
+  e.agents.push_back(a);
+  const std::vector<std::string> over = over_bounds(e);
+  ASSERT_EQ(over.size(), 1U);
+  EXPECT_EQ(over[0], "agent 3: max P(attack) error 0.0227 > 0.02");
 }
 
 TEST(Errors, TinyFixtureWithinStatedBounds) {
