@@ -25,6 +25,8 @@
 #include "nn/onnx_io.hpp"
 #include "target/host/process.hpp"
 #include "target/host/run.hpp"
+#include "trainer/attack_flight.hpp"
+#include "trainer/shap_dataset.hpp"
 
 #if defined(__x86_64__)
 #include <x86intrin.h>
@@ -48,6 +50,38 @@ struct InferOptions {
   int background = 1000;
   std::vector<std::string> mcu = {"cortex-m4", "cortex-m7"};
   std::uint64_t kmeans_seed = 5;
+  std::string data;             // a SHAP data set folder: the detector's accuracy per background
+  int accuracy_samples = 1000;  // test frames per agent scored against each background
+};
+
+// The detector's test accuracy on `agent`'s test frames of the data set when
+// their SHAP matrices are recomputed against `bg` (the data set keeps each
+// frame's raw features): what a smaller background costs the detector.
+struct AccuracyProbe {
+  const trainer::ShapDataset* data = nullptr;
+  trainer::DetectorMonitor* monitor = nullptr;
+  int samples = 0;
+  nlohmann::json operator()(int agent, const nn::Mlp<double>& head,
+                            const nn::Background& bg) const {
+    std::vector<std::size_t> test;
+    for (std::size_t i = 0; i < data->size(); ++i)
+      if (data->agent[i] == agent && data->split[i] == trainer::kSplitTest) test.push_back(i);
+    if (test.empty()) return nullptr;
+    const std::size_t n = std::min<std::size_t>(test.size(), static_cast<std::size_t>(samples));
+    const auto F = static_cast<Eigen::Index>(data->features);
+    int correct = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t i = test[j * test.size() / n];  // evenly over the test frames
+      nn::Vec<double> x(F);
+      for (Eigen::Index f = 0; f < F; ++f)
+        x(f) = data->raw[i * static_cast<std::size_t>(F) + static_cast<std::size_t>(f)];
+      const nn::Mat<float> shap = nn::deep_shap(head, x, bg).cast<float>();
+      const bool flagged = monitor->p_attack(shap) > monitor->threshold();
+      correct += flagged == (data->attacked[i] != 0);
+    }
+    return {{"accuracy", static_cast<double>(correct) / static_cast<double>(n)},
+            {"accuracy_frames", n}};
+  }
 };
 
 double median(std::vector<double> v) {
@@ -230,6 +264,19 @@ void run_infer(const InferOptions& o) {
   // 5. DeepSHAP against the background size (float, nn::deep_shap) beside
   // the generated shap_step at the bundle's background.
   nlohmann::json shap = nlohmann::json::array();
+  trainer::ShapDataset data;
+  std::unique_ptr<trainer::DetectorMonitor> monitor;
+  AccuracyProbe accuracy;
+  if (!o.data.empty()) {
+    data = trainer::read_shap_file(fs::path(o.data) / "dataset.bin");
+    if (data.features != b.arch.features() || data.actions != b.arch.actions)
+      throw InputError((fs::path(o.data) / "dataset.bin").string(), "",
+                       fmt::format("holds {} x {} SHAP matrices, the bundle's are {} x {}",
+                                   data.actions, data.features, b.arch.actions, b.arch.features()));
+    monitor = std::make_unique<trainer::DetectorMonitor>(
+        nn::detector_from_graph(b.detector, b.arch, b.detector_file), b.detector_threshold);
+    accuracy = {&data, monitor.get(), o.accuracy_samples};
+  }
   // kBackground of the generated code: one count per agent (an int before).
   auto fixed_bg = [&fixed](int agent) {
     const nlohmann::json& n = fixed["background"];
@@ -238,9 +285,12 @@ void run_infer(const InferOptions& o) {
   for (const auto& agent : b.agents) {
     const std::string file = (fs::path(o.bundle) / agent.file).string();
     const nn::Mlp<double> head = nn::actor_head_from_graph(agent.graph, file);
+    // Explained inputs: the agent's features on the records; backgrounds:
+    // the bundle's own (the states the agent was explained against).
     const nn::Mat<double>& P = feature_pool[static_cast<std::size_t>(agent.index - 1)];
-    const int n_full = std::min<int>(o.background, static_cast<int>(P.cols()));
-    const nn::Mat<double> full = P.leftCols(n_full);
+    const nn::Mat<double>& pool = agent.background.size() >= 2 ? agent.background.features : P;
+    const int n_full = std::min<int>(o.background, static_cast<int>(pool.cols()));
+    const nn::Mat<double> full = pool.leftCols(n_full);
     std::vector<std::pair<std::string, nn::Background>> bgs = {
         {fmt::format("{} samples", n_full), nn::uniform_background(full)}};
     for (int k : o.summaries)
@@ -253,11 +303,16 @@ void run_infer(const InferOptions& o) {
         const nn::Vec<double> x = P.col((i * 7919) % P.cols());
         ns.push_back(time_ns([&] { (void)nn::deep_shap(head, x, bg); }));
       }
-      shap.push_back({{"agent", agent.index},
-                      {"background", name},
-                      {"size", bg.size()},
-                      {"float_deepshap_ns", median(ns)},
-                      {"accuracy", nullptr}});
+      nlohmann::json row = {{"agent", agent.index},
+                            {"background", name},
+                            {"size", bg.size()},
+                            {"float_deepshap_ns", median(ns)},
+                            {"accuracy", nullptr}};
+      if (accuracy.data != nullptr) {
+        const nlohmann::json a = accuracy(agent.index, head, bg);
+        if (!a.is_null()) row.update(a);
+      }
+      shap.push_back(row);
     }
     shap.push_back({{"agent", agent.index},
                     {"background", fmt::format("generated shap_step ({})", fixed_bg(agent.index))},
@@ -277,7 +332,13 @@ void run_infer(const InferOptions& o) {
       {"deepshap", shap},
       {"anchor",
        "X-CUBE-AI on Cortex-M7: about 1.2 cycles per MAC end to end on MLPerf Tiny ResNet-8"},
-      {"accuracy_note", "detector accuracy per background needs the trained detector of issue #5"}};
+      {"accuracy_note",
+       o.data.empty()
+           ? "no --data: detector accuracy per background not measured"
+           : fmt::format("the bundle's detector on up to {} test frames per agent of {}, "
+                         "their SHAP recomputed from the stored features against each "
+                         "background",
+                         o.accuracy_samples, o.data)}};
   std::string md = "# jezero bench infer\n\n";
   md +=
       fmt::format("Bundle `{}`; {} records ({}), {} passes, pinned to core {}; TSC {:.3f} GHz.\n\n",
@@ -309,17 +370,22 @@ void run_infer(const InferOptions& o) {
       "## DeepSHAP cost against background size\n\n| agent | background | size | float DeepSHAP "
       "(us) | generated shap_step (us) | detector accuracy |\n|---|---|---|---|---|---|\n";
   for (const auto& s : shap)
-    md += fmt::format("| {} | {} | {} | {} | {} | pending (#5) |\n", s["agent"].get<int>(),
+    md += fmt::format("| {} | {} | {} | {} | {} | {} |\n", s["agent"].get<int>(),
                       s["background"].get<std::string>(), s["size"].get<int>(),
                       s.contains("float_deepshap_ns")
                           ? fmt::format("{:.1f}", s["float_deepshap_ns"].get<double>() / 1e3)
                           : "-",
                       s.contains("fixed_shap_ns")
                           ? fmt::format("{:.1f}", s["fixed_shap_ns"].get<double>() / 1e3)
-                          : "-");
+                          : "-",
+                      s["accuracy"].is_null()
+                          ? std::string("-")
+                          : fmt::format("{:.2f} % ({} frames)", 100 * s["accuracy"].get<double>(),
+                                        s["accuracy_frames"].get<int>()));
   md +=
-      "\nThe accuracy column is filled once the trained detector of issue #5 exists: the detector "
-      "evaluated on SHAP matrices computed against each background (`accuracy` in the JSON).\n";
+      "\nBackgrounds are the bundle's own (its first `--background` samples and their k-means "
+      "summaries). Detector accuracy (with `--data`): " +
+      j["accuracy_note"].get<std::string>() + ".\n";
   write_file_atomic(out / "bench_infer.json", j.dump(1) + "\n");
   write_file_atomic(out / "bench_infer.md", md);
   for (const auto& n : nets)
@@ -354,6 +420,12 @@ void register_bench_infer(CLI::App& bench) {
   c->add_option("--summaries", o->summaries, "k-means summary sizes")->capture_default_str();
   c->add_option("--shap-inputs", o->shap_inputs, "explained inputs per agent and background")
       ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  c->add_option("--data", o->data,
+                "SHAP data set folder (jezero train-detector --data): the detector's accuracy "
+                "with each background");
+  c->add_option("--accuracy-frames", o->accuracy_samples, "test frames per agent for it")
+      ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   c->add_option("--mcu", o->mcu, "Cortex-M images for instructions per MAC (none: --mcu '')")
       ->capture_default_str();

@@ -5,8 +5,7 @@
 // core, with ratios; cycles per MAC on the host (TSC) and instructions per
 // MAC on the Cortex-M4 / M7 (QEMU -icount) beside the X-CUBE-AI anchor; and
 // the DeepSHAP cost against background size (1000 samples, k-means 256, 64,
-// 16), with a column for the accuracy each gives once the trained detector
-// of issue #5 exists.
+// 16) beside the detector accuracy each gives on a SHAP data set (--data).
 #include <CLI/CLI.hpp>
 
 namespace jezero::app {

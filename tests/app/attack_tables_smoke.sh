@@ -48,4 +48,16 @@ done
 grep -q '"landing_success_with_recovery"' "$work/out/table6.json"
 grep -q '"false_alarm_rate"' "$work/out/table6.json"
 grep -q '"action_shift_random_noise"' "$work/out/table6.json"
+
+# The bench's DeepSHAP table scores the detector with each background on
+# a data set's test frames.
+# (Its flights must reach every band: the tiny scenario's 12 s do not.)
+sed -e 's/^max_time_s = .*/max_time_s = 300.0/' "$work/configs/tiny.toml" > "$work/configs/bench.toml"
+"$jezero" bench infer "$work/bundle" --scenario "$work/configs/bench.toml" --data "$work/data" \
+  --out "$work/bench" --episodes 1 --per-agent 2 --repeat 1 --shap-inputs 2 --background 8 \
+  --summaries 4 --mcu '' > /dev/null
+# This tiny data set has no test frames (its few flights all fall in the
+# training split), so the column stays empty; the bench still reads it.
+grep -q '"accuracy_note": "the bundle.s detector on up to' "$work/bench/bench_infer.json" ||
+  { cat "$work/bench/bench_infer.md"; exit 1; }
 echo "attack tables smoke test passed"
