@@ -17,18 +17,23 @@ namespace {
 using namespace jezero::sim::testing;
 using V = Eigen::Vector3d;
 
-// A flat, plain 6 km x 6 km field at height 0, no sub-grid detail.
-std::shared_ptr<const Terrain> flat_field() {
+// A flat 6 km x 6 km field at height 0 in 50 m cells, no sub-grid detail;
+// `colour` paints each cell's RGB.
+template <class Colour>
+std::shared_ptr<const Terrain> flat_field(Colour colour) {
   TerrainGrid g;
   g.spacing_m = 50.0;
   g.nx = g.ny = 121;
   g.x0_m = g.y0_m = -3000.0;
   g.height_m.assign(static_cast<std::size_t>(g.nx * g.ny), 0.0F);
-  g.rgba.assign(static_cast<std::size_t>(4 * g.nx * g.ny), 0);
-  for (std::size_t i = 0; i < g.rgba.size(); i += 4) {
-    g.rgba[i] = 190, g.rgba[i + 1] = 110, g.rgba[i + 2] = 70, g.rgba[i + 3] = 255;
-  }
+  g.rgba.assign(static_cast<std::size_t>(4 * g.nx * g.ny), 255);
+  for (std::size_t i = 0; i < g.rgba.size(); i += 4) colour(&g.rgba[i]);
   return std::make_shared<const Terrain>(Terrain::from_grid(std::move(g), SurfaceDetail{}));
+}
+
+// Plain: every frame alike.
+std::shared_ptr<const Terrain> flat_field() {
+  return flat_field([](std::uint8_t* c) { c[0] = 190, c[1] = 110, c[2] = 70; });
 }
 
 class LandingEnvTest : public ::testing::Test {
@@ -117,23 +122,15 @@ TEST_F(LandingEnvTest, ObservationIsCurrentAndPreviousFrame) {
   EXPECT_EQ(cv::norm(env_.observation().previous, first, cv::NORM_INF), 0.0);
 }
 
-// The flat field with a random colour per 50 m cell: frames change as the
-// lander moves.
+// A random colour per cell: frames change as the lander moves.
 std::shared_ptr<const Terrain> textured_field() {
-  TerrainGrid g;
-  g.spacing_m = 50.0;
-  g.nx = g.ny = 121;
-  g.x0_m = g.y0_m = -3000.0;
-  g.height_m.assign(static_cast<std::size_t>(g.nx * g.ny), 0.0F);
-  g.rgba.assign(static_cast<std::size_t>(4 * g.nx * g.ny), 255);
   std::uint32_t h = 12345;
-  for (std::size_t i = 0; i < g.rgba.size(); i += 4) {
-    for (std::size_t c = 0; c < 3; ++c) {
+  return flat_field([&h](std::uint8_t* c) {
+    for (int k = 0; k < 3; ++k) {
       h = h * 1664525U + 1013904223U;
-      g.rgba[i + c] = static_cast<std::uint8_t>(h >> 24);
+      c[k] = static_cast<std::uint8_t>(h >> 24);
     }
-  }
-  return std::make_shared<const Terrain>(Terrain::from_grid(std::move(g), SurfaceDetail{}));
+  });
 }
 
 TEST_F(LandingEnvTest, PreviousFrameIsTheFlyingAgentsGapBack) {

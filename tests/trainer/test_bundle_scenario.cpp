@@ -6,28 +6,19 @@
 #include <string>
 
 #include "common/input_error.hpp"
+#include "sac_fixture.hpp"
 
 namespace jezero::trainer {
 namespace {
-
-nn::ArchSpec tiny() {
-  nn::ArchSpec a;
-  a.conv_channels = {2, 2, 2};
-  a.extractor_dense = {8, 8, 16};
-  a.actor_hidden = {8, 8, 8};
-  a.critic_hidden = {8, 8};
-  a.detector_lstm = 8;
-  a.detector_dense = 4;
-  return a;
-}
 
 TEST(BundleScenario, FrameGapsMustMatchTheScenarios) {
   const sim::Scenario sc =
       sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
   const auto& g = sc.episode.frame_gap_steps;
-  const nn::Bundle same = nn::make_random_bundle(tiny(), 3, 3, 4, {g[0], g[1], g[2]});
+  const nn::Bundle same = nn::make_random_bundle(testing::tiny_arch(), 3, 3, 4, {g[0], g[1], g[2]});
   EXPECT_NO_THROW(check_frame_gaps(same, "models/x", sc));
-  const nn::Bundle other = nn::make_random_bundle(tiny(), 3, 3, 4, {g[0] + 1, g[1], g[2]});
+  const nn::Bundle other =
+      nn::make_random_bundle(testing::tiny_arch(), 3, 3, 4, {g[0] + 1, g[1], g[2]});
   try {
     check_frame_gaps(other, "models/x", sc);
     ADD_FAILURE() << "no error";
