@@ -44,6 +44,13 @@ void register_probe(CLI::App& app) {
   cmd->add_option("--bins", o->probe.bins, "altitude bins across the band")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
+  cmd->add_option("--random-pairs", o->probe.random_pairs,
+                  "random-state pairs to train on beside the flights (-1: the scenario's)")
+      ->check(CLI::Range(-1, 10000000))
+      ->capture_default_str();
+  cmd->add_option("--held-out-pairs", o->probe.held_out_pairs, "random-state pairs to score on")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
   cmd->add_option("--seed", o->probe.seed, "training flights' seed (held out: seed + 98)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output folder (probe.json, probe.md)")->capture_default_str();

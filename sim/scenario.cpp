@@ -312,6 +312,8 @@ void read_train(Section s, TrainParams& p) {
   p.demo_episodes = static_cast<int>(s.integer("demo_episodes", 1, 1000000));
   p.demo_action_noise = s.number("demo_action_noise", 0.0, 2.0);
   p.estimator_epochs = static_cast<int>(s.integer("estimator_epochs", 1, 100000));
+  p.estimator_random_pairs = s.integers("estimator_random_pairs", 3, 3, 0, 10000000);
+  p.random_pair_speed_mps = s.numbers("random_pair_speed_mps", 3, 3, 0.0, 1e4);
   p.estimator_batch = static_cast<int>(s.integer("estimator_batch", 1, 1 << 16));
   p.estimator_lr = s.number("estimator_lr", 1e-12, 1.0);
   p.estimator_validation_fraction = s.number("estimator_validation_fraction", 0.01, 0.5);

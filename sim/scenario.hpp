@@ -141,6 +141,10 @@ struct TrainParams {
   int demo_episodes{};         // baseline episodes per agent: estimator data, demonstrations
   double demo_action_noise{};  // std of the noise on the baseline's normalised action
   int estimator_epochs{};      // passes over the estimator data set
+  // per agent: estimator samples at random states, velocity independent of
+  // position (trainer/random_pairs.hpp); 0: flights only
+  std::vector<int> estimator_random_pairs;
+  std::vector<double> random_pair_speed_mps;  // per agent: their lateral speed bound
   int estimator_batch{};
   double estimator_lr{};                   // Adam
   double estimator_validation_fraction{};  // held out to report the estimator's error

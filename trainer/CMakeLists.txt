@@ -17,6 +17,8 @@ add_library(jezero_trainer
   experiment_table6.cpp
   frame_set.cpp
   learning_curve.cpp
+  own_flight_figures.cpp
+  random_pairs.cpp
   replay.cpp
   sac.cpp
   shap_dataset.cpp

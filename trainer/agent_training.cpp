@@ -19,6 +19,8 @@
 #include "trainer/estimator.hpp"
 #include "trainer/frame_chain.hpp"
 #include "trainer/learning_curve.hpp"
+#include "trainer/own_flight_figures.hpp"
+#include "trainer/random_pairs.hpp"
 #include "trainer/replay.hpp"
 #include "trainer/sac.hpp"
 #include "trainer/state_encoding.hpp"
@@ -170,26 +172,39 @@ void load_dense(const fs::path& path, nn::Dense<float>& d) {
 }
 
 nlohmann::json estimator_json(const EstimatorReport& er, const sim::TrainParams& tp, int k) {
-  return {{"train_samples", er.train_samples},
-          {"validation_samples", er.validation_samples},
-          {"epochs", er.epochs},
-          {"train_mse", er.train_loss},
-          {"validation_mse", er.validation_loss},
-          {"validation_rmse_scaled", er.validation_rmse},
-          {"targets", "p/s_p (3), v/s_v (3), v*/s_v (3)"},
-          {"scales",
-           {{"s_p_m", tp.position_scale_m[static_cast<std::size_t>(k - 1)]},
-            {"s_v_mps", tp.velocity_scale_mps[static_cast<std::size_t>(k - 1)]}}},
-          {"seconds", er.seconds}};
+  nlohmann::json j = {{"train_samples", er.train_samples},
+                      {"validation_samples", er.validation_samples},
+                      {"epochs", er.epochs},
+                      {"train_mse", er.train_loss},
+                      {"validation_mse", er.validation_loss},
+                      {"validation_rmse_scaled", er.validation_rmse},
+                      {"targets", "p/s_p (3), v/s_v (3), v*/s_v (3)"},
+                      {"scales",
+                       {{"s_p_m", tp.position_scale_m[static_cast<std::size_t>(k - 1)]},
+                        {"s_v_mps", tp.velocity_scale_mps[static_cast<std::size_t>(k - 1)]}}},
+                      {"seconds", er.seconds}};
+  if (er.pair_train_samples > 0) {
+    j["random_pairs"] = {{"train_samples", er.pair_train_samples},
+                         {"validation_samples", er.pair_validation_samples},
+                         {"validation_mse", er.pair_validation_loss},
+                         {"validation_rmse_scaled", er.pair_validation_rmse}};
+  }
+  return j;
 }
 
 // Flies agent k's mean policy from the camera over its band from `n` start
-// states; the states where it enters band k + 1 go to `handed`.
+// states; the states where it enters band k + 1 go to `handed`. `figures`
+// gets every step with the estimate `head` makes of the actor's features and
+// the `labeller`'s action.
 std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<float>& actor, int n,
                                         const std::function<void(int)>& reset,
-                                        std::vector<HandOver>& handed, const std::string& what) {
+                                        std::vector<HandOver>& handed, const std::string& what,
+                                        const nn::Dense<float>& head,
+                                        const sim::BaselineController& labeller,
+                                        OwnFlightFigures& figures) {
   std::map<std::string, int> outcomes;
   FrameActor run(env.scenario().camera.image_px);
+  nn::Mat<float> features(head.W.cols(), 1), estimate;
   Progress progress(fmt::format("agent {} flights, {} policy", k, what), n, "flights");
   for (int e = 0; e < n; ++e) {
     reset(e);
@@ -197,8 +212,12 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
     while (outcome.empty()) {
       const sim::Observation& o = env.observation();
       run.run(actor, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
-      const sim::StepResult& r =
-          env.step(Eigen::Vector3d(run.action()[0], run.action()[1], run.action()[2]));
+      const Eigen::Vector3d a(run.action()[0], run.action()[1], run.action()[2]);
+      std::copy(run.features().begin(), run.features().end(), features.data());
+      head.forward(features, estimate);
+      figures.add(env.state(), env.v0_mps(), estimate.data(), a,
+                  labeller.action(env.state(), env.v0_mps()).cwiseMax(-1).cwiseMin(1));
+      const sim::StepResult& r = env.step(a);
       outcome = band_exit(r, k);
       if (outcome == "handed_over") {
         handed.push_back({env.state(), env.v0_mps()});
@@ -220,8 +239,8 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
 // starts episode e of a round.
 BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
                     nn::Actor<float>& actor, nn::Dense<float>& head, Sac& sac,
-                    const BandData& demos, int bc_updates, nn::Rng& rng, nlohmann::json& report,
-                    const std::function<void(int, int)>& reset) {
+                    const BandData& demos, const FrameSet& pairs, int bc_updates, nn::Rng& rng,
+                    nlohmann::json& report, const std::function<void(int, int)>& reset) {
   const sim::TrainParams& tp = ctx.scenario.train;
   const fs::path path = ctx.layout.dagger(k);
   BandData data;
@@ -256,7 +275,7 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
         env, k, actor, expert, beta, episodes, [&](int e) { reset(round, e); }, data, rng);
     const EstimatorReport er =
         pretrain_estimator(actor.extractor, head, data.frames, tp, tp.dagger_epochs, rng,
-                           fmt::format("agent {} estimator, DAgger round {}", k, round));
+                           fmt::format("agent {} estimator, DAgger round {}", k, round), &pairs);
     report["dagger"].push_back(
         {{"round", round},
          {"expert_share", beta},
@@ -313,7 +332,12 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   }
 
   // 1. The extractor as a state estimator; its linear head is kept for the
-  // DAgger rounds, which continue its training.
+  // DAgger rounds, which continue its training. The random-state pairs are
+  // drawn again on a resume (the same seed gives the same pairs).
+  const auto n_pairs = static_cast<int>(tp.estimator_random_pairs[static_cast<std::size_t>(k - 1)] *
+                                        std::min(1.0, ctx.budget_scale));
+  const FrameSet pairs = random_state_pairs(sc, env.terrain(), k, n_pairs,
+                                            tp.seed * 104729ULL + static_cast<std::uint64_t>(k));
   nn::Dense<float> head(ctx.arch.features(), kEstimatorTargets);
   head.init(rng);
   const fs::path head_path = L.estimator(k).string() + ".head";
@@ -326,7 +350,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   } else {
     const EstimatorReport er =
         pretrain_estimator(actor.extractor, head, demos.frames, tp, tp.estimator_epochs, rng,
-                           "agent " + std::to_string(k) + " estimator");
+                           "agent " + std::to_string(k) + " estimator", &pairs);
     res.report["estimator"] = estimator_json(er, tp, k);
     save_dense(head_path, head);
     save_actor(L.estimator(k), actor);
@@ -370,14 +394,18 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     episodes = ar::get<std::int64_t>(in);
     earlier_s = ar::get<double>(in);
     curve = LearningCurve::load(in);
+    // The estimate the selection reports is the last DAgger round's head.
+    const fs::path dagger_head = L.dagger(k).string() + ".head";
+    if (fs::exists(dagger_head)) load_dense(dagger_head, head);
     spdlog::info("agent {}: resuming SAC at step {} of {}", k, step, env_steps);
   } else {
     const auto bc_updates = static_cast<int>(tp.bc_updates * std::min(1.0, ctx.budget_scale * 10));
-    const BandData data = run_dagger(
-        ctx, env, k, actor, head, sac, demos, bc_updates, rng, res.report, [&](int round, int e) {
-          reset_at_start(30 + 3 * static_cast<std::uint64_t>(round), static_cast<std::uint64_t>(e),
-                         static_cast<std::size_t>(rng.next()));
-        });
+    const BandData data = run_dagger(ctx, env, k, actor, head, sac, demos, pairs, bc_updates, rng,
+                                     res.report, [&](int round, int e) {
+                                       reset_at_start(30 + 3 * static_cast<std::uint64_t>(round),
+                                                      static_cast<std::uint64_t>(e),
+                                                      static_cast<std::size_t>(rng.next()));
+                                     });
     const int capacity = static_cast<int>(std::min<std::int64_t>(
         ctx.sac.replay_capacity, static_cast<std::int64_t>(data.steps.size()) + env_steps + 16));
     rb = ReplayBuffer(capacity, 3 * px * px, ctx.arch.features(), kCriticStateDim);
@@ -502,8 +530,11 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
       reset_at_start(20, static_cast<std::uint64_t>(e), static_cast<std::size_t>(e));
     };
     std::vector<HandOver> h_sac, h_cloned;
-    const auto o_sac = band_flights(env, k, actor, n, reset, h_sac, "SAC");
-    const auto o_cloned = band_flights(env, k, cloned, n, reset, h_cloned, "cloned");
+    const sim::BaselineController labeller(sc, env.dynamics(), tp.label_time_constant_s);
+    OwnFlightFigures f_sac(sc, k), f_cloned(sc, k);
+    const auto o_sac = band_flights(env, k, actor, n, reset, h_sac, "SAC", head, labeller, f_sac);
+    const auto o_cloned =
+        band_flights(env, k, cloned, n, reset, h_cloned, "cloned", head, labeller, f_cloned);
     const std::string goal = k < 3 ? "handed_over" : "landed";
     const auto count = [&](const std::map<std::string, int>& o) {
       const auto it = o.find(goal);
@@ -512,11 +543,13 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     const bool keep_sac = count(o_sac) >= count(o_cloned);
     if (!keep_sac) actor = cloned;
     res.next_start_states = keep_sac ? h_sac : h_cloned;
-    res.report["selection"] = {{"episodes", n},
-                               {"goal", goal},
-                               {"sac", o_sac},
-                               {"cloned", o_cloned},
-                               {"shipped", keep_sac ? "sac" : "cloned"}};
+    res.report["selection"] = {
+        {"episodes", n},
+        {"goal", goal},
+        {"sac", o_sac},
+        {"cloned", o_cloned},
+        {"own_flights", {{"sac", f_sac.json(h_sac)}, {"cloned", f_cloned.json(h_cloned)}}},
+        {"shipped", keep_sac ? "sac" : "cloned"}};
     spdlog::info("agent {}: {} of {} flights {} with SAC, {} cloned: ships the {} policy", k,
                  count(o_sac), n, goal, count(o_cloned), keep_sac ? "SAC" : "cloned");
     if (k < 3) save_handovers(L.handover(k + 1), res.next_start_states);

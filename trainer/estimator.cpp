@@ -26,6 +26,46 @@ std::uint64_t mix(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
+// Samples 0 .. data.samples() - 1 are data's, the rest pairs'.
+class TwoSets {
+ public:
+  TwoSets(const FrameSet& data, const FrameSet* pairs) : data_(data), pairs_(pairs) {}
+  void gather(const std::vector<int>& idx, nn::Mat<float>& ft, nn::Mat<float>& fp,
+              nn::Mat<float>& y) {
+    if (pairs_ == nullptr) {
+      data_.gather(idx, ft, fp, &y);
+      return;
+    }
+    a_.clear();
+    b_.clear();
+    for (int i : idx) (i < data_.samples() ? a_ : b_).push_back(i);
+    if (b_.empty()) {
+      data_.gather(a_, ft, fp, &y);
+      return;
+    }
+    for (int& i : b_) i -= data_.samples();
+    if (a_.empty()) {
+      pairs_->gather(b_, ft, fp, &y);
+      return;
+    }
+    data_.gather(a_, ta_, pa_, &ya_);
+    pairs_->gather(b_, tb_, pb_, &yb_);
+    const auto na = static_cast<Eigen::Index>(a_.size()), nb = static_cast<Eigen::Index>(b_.size());
+    ft.resize(ta_.rows(), na + nb);
+    fp.resize(pa_.rows(), na + nb);
+    y.resize(ya_.rows(), na + nb);
+    ft << ta_, tb_;
+    fp << pa_, pb_;
+    y << ya_, yb_;
+  }
+
+ private:
+  const FrameSet& data_;
+  const FrameSet* pairs_;
+  std::vector<int> a_, b_;
+  nn::Mat<float> ta_, pa_, ya_, tb_, pb_, yb_;
+};
+
 }  // namespace
 
 void split_by_flight(const FrameSet& data, double validation_fraction, std::vector<int>& train,
@@ -52,12 +92,23 @@ void split_by_flight(const FrameSet& data, double validation_fraction, std::vect
 
 EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<float>& head,
                                    const FrameSet& data, const sim::TrainParams& p, int epochs,
-                                   nn::Rng& rng, const std::string& what) {
+                                   nn::Rng& rng, const std::string& what, const FrameSet* pairs) {
   EstimatorReport rep;
-  std::vector<int> train, val;
+  std::vector<int> train, val, pair_train, pair_val;
   split_by_flight(data, p.estimator_validation_fraction, train, val);
   rep.train_samples = static_cast<int>(train.size());
   rep.validation_samples = static_cast<int>(val.size());
+  if (pairs != nullptr && pairs->samples() > 0) {
+    split_by_flight(*pairs, p.estimator_validation_fraction, pair_train, pair_val);
+    for (int& i : pair_train) i += data.samples();
+    for (int& i : pair_val) i += data.samples();
+    rep.pair_train_samples = static_cast<int>(pair_train.size());
+    rep.pair_validation_samples = static_cast<int>(pair_val.size());
+    train.insert(train.end(), pair_train.begin(), pair_train.end());
+  } else {
+    pairs = nullptr;
+  }
+  TwoSets sets(data, pairs);
 
   std::vector<nn::ParamRef<float>> params;
   extractor.params("extractor.", params);
@@ -79,7 +130,7 @@ EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<fl
           idx.begin() + static_cast<std::ptrdiff_t>(at),
           idx.begin() +
               static_cast<std::ptrdiff_t>(std::min(idx.size(), at + static_cast<std::size_t>(B))));
-      data.gather(chunk, ft, fp, &y);
+      sets.gather(chunk, ft, fp, y);
       head.forward(extractor.forward(ft, fp, pass), pred);
       const nn::Mat<float> e = pred - y;
       for (int t = 0; t < kEstimatorTargets; ++t)
@@ -103,7 +154,7 @@ EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<fl
           train.begin() + static_cast<std::ptrdiff_t>(at),
           train.begin() + static_cast<std::ptrdiff_t>(
                               std::min(train.size(), at + static_cast<std::size_t>(B))));
-      data.gather(chunk, ft, fp, &y);
+      sets.gather(chunk, ft, fp, y);
       const nn::Mat<float>& features = extractor.forward(ft, fp, pass);
       head.forward(features, pred);
       dpred = pred - y;
@@ -120,9 +171,15 @@ EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<fl
     rep.epochs = epoch + 1;
   }
   rep.validation_loss = evaluate(val, &rep.validation_rmse);
+  if (!pair_val.empty()) rep.pair_validation_loss = evaluate(pair_val, &rep.pair_validation_rmse);
   rep.seconds = progress.elapsed_s();
   progress.finish(
-      fmt::format("train MSE {:.4f}, validation MSE {:.4f}", rep.train_loss, rep.validation_loss));
+      pairs == nullptr
+          ? fmt::format("train MSE {:.4f}, validation MSE {:.4f}", rep.train_loss,
+                        rep.validation_loss)
+          : fmt::format("train MSE {:.4f}, validation MSE {:.4f} on flights, {:.4f} on random "
+                        "pairs",
+                        rep.train_loss, rep.validation_loss, rep.pair_validation_loss));
   return rep;
 }
 

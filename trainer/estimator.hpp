@@ -21,6 +21,11 @@ struct EstimatorReport {
   double train_loss = 0;       // mean squared error over the scaled targets, last epoch
   double validation_loss = 0;  // the same on the held-out samples
   std::array<double, kEstimatorTargets> validation_rmse{};  // per target, in scaled units
+  // The same on the held-out random-state pairs (trainer/random_pairs.hpp),
+  // when the estimator trained with them; the figures above are on flights.
+  int pair_train_samples = 0, pair_validation_samples = 0;
+  double pair_validation_loss = 0;
+  std::array<double, kEstimatorTargets> pair_validation_rmse{};
   double seconds = 0;
 };
 
@@ -38,8 +43,11 @@ void split_by_flight(const FrameSet& data, double validation_fraction, std::vect
 // Trains `extractor` and `head` (features -> kEstimatorTargets) with Adam on
 // MSE for `epochs` passes, from their current weights (so a DAgger round
 // continues where the last stopped); `what` names the run in the progress lines.
+// `pairs` (may be null) are independent samples trained on beside `data`,
+// each its own segment for the split.
 EstimatorReport pretrain_estimator(nn::Extractor<float>& extractor, nn::Dense<float>& head,
                                    const FrameSet& data, const sim::TrainParams& p, int epochs,
-                                   nn::Rng& rng, const std::string& what);
+                                   nn::Rng& rng, const std::string& what,
+                                   const FrameSet* pairs = nullptr);
 
 }  // namespace jezero::trainer

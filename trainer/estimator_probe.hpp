@@ -23,6 +23,10 @@ struct ProbeOptions {
   int epochs = 3;
   int bins = 4;            // altitude bins across the band
   std::uint64_t seed = 1;  // training flights; held-out flights use seed + 98
+  // random-state pairs trained on beside the flights (-1: the scenario's
+  // [train] estimator_random_pairs for the band)
+  int random_pairs = -1;
+  int held_out_pairs = 2000;  // random-state pairs it is also scored on (seed + 99)
 };
 
 struct ProbeBin {
@@ -31,6 +35,10 @@ struct ProbeBin {
   double distance_rms_m = 0;     // RMS horizontal distance from the target: the prior's error
   double position_rmse_m = 0;    // horizontal position error of the estimate
   double velocity_rmse_mps = 0;  // 3-D velocity error of the estimate
+  // On held-out random-state pairs, whose velocity does not follow from the
+  // position: what the estimate is worth off the demonstrated paths.
+  int pair_samples = 0;
+  double pair_position_rmse_m = 0, pair_velocity_rmse_mps = 0;
 };
 
 struct ProbeReport {
@@ -38,9 +46,11 @@ struct ProbeReport {
   EstimatorReport training;    // the estimator's own (held-out-segment) figures
   std::vector<ProbeBin> bins;  // low to high
   int held_out_samples = 0;
+  int random_pairs = 0;  // trained on
 };
 
-// Flies the demonstrations on `env`, trains, scores. The altitude range of
+// Flies the demonstrations on `env`, trains (with the random-state pairs of
+// trainer/random_pairs.hpp), scores on held-out flights and pairs. The altitude range of
 // band k is [0, 30], [30, 400] or [400, 1600] m with the shipped bands
 // (read from env.scenario().episode).
 ProbeReport probe_estimator(sim::LandingEnv& env, const ProbeOptions& o);

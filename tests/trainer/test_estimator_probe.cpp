@@ -1,6 +1,7 @@
 // The estimator probe (trainer/estimator_probe.hpp): bins account for every
 // held-out sample, the prior column is the held-out flights' own RMS
-// distance from the target, and the reports carry the table.
+// distance from the target, the held-out random-state pairs are scored per
+// bin too, and the reports carry the table.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -38,7 +39,14 @@ TEST(EstimatorProbe, BinsCoverTheHeldOutFlightsAndThePriorIsTheirDistance) {
   o.epochs = 1;
   o.bins = 3;
   o.seed = 4;
+  o.random_pairs = 50;
+  o.held_out_pairs = 60;
   const ProbeReport r = probe_estimator(env, o);
+  EXPECT_EQ(r.random_pairs, 50);
+  EXPECT_EQ(r.training.pair_train_samples + r.training.pair_validation_samples, 50);
+  int pairs = 0;
+  for (const ProbeBin& b : r.bins) pairs += b.pair_samples;
+  EXPECT_EQ(pairs, 60);
   ASSERT_EQ(r.bins.size(), 3U);
   int n = 0;
   for (const ProbeBin& b : r.bins) n += b.samples;
@@ -70,6 +78,8 @@ TEST(EstimatorProbe, BinsCoverTheHeldOutFlightsAndThePriorIsTheirDistance) {
   EXPECT_EQ(j.at("band"), 3);
   EXPECT_EQ(j.at("held_out_seed"), o.seed + 98);
   EXPECT_EQ(j.at("bins").size(), 3U);
+  EXPECT_EQ(j.at("random_pairs_trained"), 50);
+  EXPECT_TRUE(j.at("bins")[0].at("random_pairs").contains("velocity_rmse_mps"));
   const std::string md = probe_markdown(r);
   EXPECT_NE(md.find("| 0-10 m |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 20-30 m |"), std::string::npos) << md;

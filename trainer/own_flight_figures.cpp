@@ -1,0 +1,76 @@
+#include "trainer/own_flight_figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "sim/camera.hpp"
+#include "trainer/random_pairs.hpp"
+#include "trainer/state_encoding.hpp"
+
+namespace jezero::trainer {
+
+OwnFlightFigures::OwnFlightFigures(const sim::Scenario& s, int band, int bins)
+    : s_(s), band_(band), bins_(static_cast<std::size_t>(std::max(1, bins))) {
+  const auto [lo, hi] = band_altitude_range(s, band);
+  const double w = (hi - lo) / static_cast<double>(bins_.size());
+  for (std::size_t b = 0; b < bins_.size(); ++b) {
+    bins_[b].lo = lo + w * static_cast<double>(b);
+    bins_[b].hi = lo + w * static_cast<double>(b + 1);
+  }
+}
+
+void OwnFlightFigures::add(const sim::LanderState& state, double v0_mps, const float* estimate,
+                           const Eigen::Vector3d& action, const Eigen::Vector3d& label) {
+  float t[kEstimatorTargets];
+  encode_estimator_targets(s_, band_, state, v0_mps, t);
+  const BandScale sc = band_scale(s_, band_);
+  const double w = bins_[0].hi - bins_[0].lo;
+  const auto b = static_cast<std::size_t>(
+      std::clamp(static_cast<int>(std::floor((state.p_m.z() - bins_[0].lo) / w)), 0,
+                 static_cast<int>(bins_.size()) - 1));
+  Bin& bin = bins_[b];
+  ++bin.n;
+  for (int i = 0; i < 2; ++i) {
+    bin.p += std::pow((estimate[i] - t[i]) * sc.position_m, 2);
+    bin.v += std::pow((estimate[3 + i] - t[3 + i]) * sc.velocity_mps, 2);
+    bin.track += std::pow((t[3 + i] - t[6 + i]) * sc.velocity_mps, 2);
+  }
+  bin.action += (action - label).squaredNorm();
+  bin.label += label.squaredNorm();
+}
+
+nlohmann::json OwnFlightFigures::json(const std::vector<HandOver>& handed) const {
+  nlohmann::json bins = nlohmann::json::array();
+  for (const Bin& b : bins_) {
+    const double n = std::max(1, b.n);
+    bins.push_back({{"z_lo_m", b.lo},
+                    {"z_hi_m", b.hi},
+                    {"samples", b.n},
+                    {"lateral_position_rmse_m", std::sqrt(b.p / n)},
+                    {"lateral_velocity_rmse_mps", std::sqrt(b.v / n)},
+                    {"lateral_field_error_rms_mps", std::sqrt(b.track / n)},
+                    {"action_error_rms", std::sqrt(b.action / n)},
+                    {"label_rms", std::sqrt(b.label / n)}});
+  }
+  nlohmann::json j = {{"bins", bins}, {"handed_over", handed.size()}};
+  if (!handed.empty()) {
+    std::vector<double> d, v;
+    int seen = 0;
+    for (const HandOver& h : handed) {
+      d.push_back(h.state.p_m.head<2>().norm());
+      v.push_back(h.state.v_mps.head<2>().norm());
+      seen += sim::sees_target(s_.camera, h.state.p_m) ? 1 : 0;
+    }
+    const auto median = [](std::vector<double> x) {
+      std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
+      return x[x.size() / 2];
+    };
+    j["handover_median_distance_m"] = median(d);
+    j["handover_median_lateral_speed_mps"] = median(v);
+    j["handover_target_in_view"] = seen;
+  }
+  return j;
+}
+
+}  // namespace jezero::trainer
