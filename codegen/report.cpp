@@ -64,6 +64,12 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
       const double p = run_detector(qz.detector, phi);
       const double pq = ref::detector(q, s.data(), &attack) / 32768.0;
       ae.p_attack_max = std::max(ae.p_attack_max, std::abs(p - pq));
+      std::vector<double> sq(s.size());
+      for (std::size_t j = 0; j < s.size(); ++j) sq[j] = s[j] * sf;
+      const double p_on_fixed = run_detector(qz.detector, sq);
+      ae.p_attack_from_shap_max = std::max(ae.p_attack_from_shap_max, std::abs(p_on_fixed - p));
+      ae.p_attack_detector_own_max =
+          std::max(ae.p_attack_detector_own_max, std::abs(pq - p_on_fixed));
       ++ae.shap_frames;
     }
     ae.thrust_mean_n = sum / (static_cast<double>(ae.frames) * q.actions);
@@ -200,6 +206,12 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
   for (const AgentErrors& a : err.agents)
     s += fmt::format("| {} | {} | {} |\n", a.index, num(a.thrust_from_features_max_n),
                      num(a.thrust_head_own_max_n));
+  s += "\nSplit of the max P(attack) error: from the SHAP values' error (float detector on the "
+       "fixed SHAP) and the detector's own rounding (fixed detector against float detector on "
+       "the same SHAP).\n\n| agent | from SHAP | detector's own |\n|---|---|---|\n";
+  for (const AgentErrors& a : err.agents)
+    s += fmt::format("| {} | {} | {} |\n", a.index, num(a.p_attack_from_shap_max),
+                     num(a.p_attack_detector_own_max));
   s += "\n## Formats\n\nInterval max: proved by interval arithmetic from the input bounds "
        "(frames in [0, 1]), clipped at each tensor's format. Saturated: integer results clamped on "
        "the calibration data (integer reference).\n\n";

@@ -38,6 +38,11 @@ struct AgentErrors {
   double shap_bound = 0.0;  // the stated bound for shap_max (real units)
   double shap_rel() const { return shap_scale > 0.0 ? shap_max / shap_scale : 0.0; }
   double p_attack_max = 0.0;  // probability
+  // Its split, as the thrust's: the float detector on the dequantised fixed
+  // SHAP against the float detector on the float SHAP (what the SHAP error
+  // costs), and the fixed detector against the float one on the same fixed
+  // SHAP (the detector's own rounding).
+  double p_attack_from_shap_max = 0.0, p_attack_detector_own_max = 0.0;
 };
 
 struct ErrorFigures {

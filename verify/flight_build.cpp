@@ -58,7 +58,9 @@ nlohmann::json errors_json(const codegen::ErrorFigures& e) {
                       {"thrust_error_mean_n", a.thrust_mean_n},
                       {"shap_error_max", a.shap_max},
                       {"shap_scale", a.shap_scale},
-                      {"p_attack_error_max", a.p_attack_max}});
+                      {"p_attack_error_max", a.p_attack_max},
+                      {"p_attack_error_from_shap_max", a.p_attack_from_shap_max},
+                      {"p_attack_error_detector_own_max", a.p_attack_detector_own_max}});
   return {{"bounds",
            {{"thrust_error_max_n", codegen::kMaxThrustErrorN},
             {"thrust_error_mean_n", codegen::kMeanThrustErrorN},

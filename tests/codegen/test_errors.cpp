@@ -23,6 +23,8 @@ void expect_within_bounds(const ErrorFigures& e) {
     EXPECT_LE(a.shap_max, a.shap_bound)
         << "agent " << a.index << " (relative " << a.shap_rel() << ")";
     EXPECT_LE(a.p_attack_max, kMaxAttackProbError) << "agent " << a.index;
+    // Per frame the total is at most the sum of its two parts.
+    EXPECT_LE(a.p_attack_max, a.p_attack_from_shap_max + a.p_attack_detector_own_max + 1e-12);
   }
   EXPECT_TRUE(over_bounds(e).empty());
 }
