@@ -160,12 +160,18 @@ void run_infer(const InferOptions& o) {
   const auto frame_bytes = static_cast<std::uint32_t>(fi.records.front().frame_t.size());
   write_file_atomic(inputs, wcet::inputs_bytes(fi.records, frame_bytes));
 
-  // 1. The generated code (its own process, same core).
+  // 1. The generated code (its own process, same core): as the flight flags
+  // build it, and for this machine's vector units.
+  const fs::path host_native = wcet::build_host_harness(w, true);
+  const auto time_fixed = [&](const fs::path& dir) {
+    return nlohmann::json::parse(
+        wcet::run_checked({(dir / "wcet_bench").string(), inputs.string(), std::to_string(o.repeat),
+                           std::to_string(o.core)},
+                          "wcet_bench"));
+  };
   spdlog::info("timing the generated code");
-  const nlohmann::json fixed =
-      nlohmann::json::parse(wcet::run_checked({(host / "wcet_bench").string(), inputs.string(),
-                                               std::to_string(o.repeat), std::to_string(o.core)},
-                                              "wcet_bench"));
+  const nlohmann::json fixed = time_fixed(host);
+  const nlohmann::json fixed_native = time_fixed(host_native);
 
   // 2. Eigen float and 3. OpenCV DNN, on the same records.
   const int px = b.arch.image_px, fs_ = b.arch.frame_size(), F = b.arch.features(),
@@ -210,6 +216,7 @@ void run_infer(const InferOptions& o) {
     nets.push_back({{"network", "agent" + k + " (extractor + actor head)"},
                     {"macs", actor.flight_macs()},
                     {"fixed_ns", fixed["gnc"][k]["median_ns"]},
+                    {"fixed_native_ns", fixed_native["gnc"][k]["median_ns"]},
                     {"eigen_ns", median(eigen_ns)},
                     {"opencv_ns", median(cv_ns)},
                     {"agent", agent.index}});
@@ -237,6 +244,7 @@ void run_infer(const InferOptions& o) {
     nets.push_back({{"network", "detector (LSTM + dense)"},
                     {"macs", det.macs()},
                     {"fixed_ns", fixed["detector"]["median_ns"]},
+                    {"fixed_native_ns", fixed_native["detector"]["median_ns"]},
                     {"eigen_ns", median(eigen_ns)},
                     {"opencv_ns", median(cv_ns)},
                     {"agent", 0}});
@@ -255,6 +263,8 @@ void run_infer(const InferOptions& o) {
     const double macs = n["macs"].get<double>(), fx = n["fixed_ns"].get<double>();
     n["eigen_over_fixed"] = n["eigen_ns"].get<double>() / fx;
     n["opencv_over_fixed"] = n["opencv_ns"].get<double>() / fx;
+    n["opencv_over_fixed_native"] =
+        n["opencv_ns"].get<double>() / n["fixed_native_ns"].get<double>();
     n["host_cycles_per_mac"] = ghz > 0 ? fx * ghz / macs : 0.0;
     for (const auto& [m, per_agent] : mcu_insns)
       if (per_agent.count(n["agent"].get<int>()))
@@ -344,18 +354,21 @@ void run_infer(const InferOptions& o) {
       fmt::format("Bundle `{}`; {} records ({}), {} passes, pinned to core {}; TSC {:.3f} GHz.\n\n",
                   o.bundle, fi.records.size(), fi.note, o.repeat, o.core, ghz);
   md +=
-      "| network | MACs | generated fixed (us) | Eigen float (us) | OpenCV DNN (us) | Eigen / "
-      "fixed | OpenCV / fixed | host cycles/MAC |";
+      "| network | MACs | generated fixed (us) | generated fixed, -O3 -march=native (us) | Eigen "
+      "float (us) | OpenCV DNN (us) | Eigen / fixed | OpenCV / fixed | OpenCV / fixed native | "
+      "host cycles/MAC |";
   for (const auto& m : o.mcu) md += " " + m + " instructions/MAC |";
-  md += "\n|---|---|---|---|---|---|---|---|";
+  md += "\n|---|---|---|---|---|---|---|---|---|---|";
   for (std::size_t i = 0; i < o.mcu.size(); ++i) md += "---|";
   md += "\n";
   for (const auto& n : nets) {
-    md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | {:.2f} | {:.2f} |",
-                      n["network"].get<std::string>(), n["macs"].get<long>(),
-                      n["fixed_ns"].get<double>() / 1e3, n["eigen_ns"].get<double>() / 1e3,
-                      n["opencv_ns"].get<double>() / 1e3, n["eigen_over_fixed"].get<double>(),
-                      n["opencv_over_fixed"].get<double>(), n["host_cycles_per_mac"].get<double>());
+    md += fmt::format(
+        "| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} |",
+        n["network"].get<std::string>(), n["macs"].get<long>(), n["fixed_ns"].get<double>() / 1e3,
+        n["fixed_native_ns"].get<double>() / 1e3, n["eigen_ns"].get<double>() / 1e3,
+        n["opencv_ns"].get<double>() / 1e3, n["eigen_over_fixed"].get<double>(),
+        n["opencv_over_fixed"].get<double>(), n["opencv_over_fixed_native"].get<double>(),
+        n["host_cycles_per_mac"].get<double>());
     for (const auto& m : o.mcu)
       md += n.contains(m + "_instructions_per_mac")
                 ? fmt::format(" {:.2f} |", n[m + "_instructions_per_mac"].get<double>())
@@ -363,9 +376,11 @@ void run_infer(const InferOptions& o) {
     md += "\n";
   }
   md +=
-      "\nAnchor: X-CUBE-AI on Cortex-M7, about 1.2 cycles per MAC end to end (MLPerf Tiny "
-      "ResNet-8). "
-      "QEMU counts instructions, not cycles.\n\n";
+      "\nGenerated fixed: the flight flags (-O2, generic x86-64), as WCET times it; the native "
+      "column is the same code at -O3 -march=native, the vector units OpenCV dispatches to at "
+      "run time. Host cycles/MAC: the flight-flag build. Anchor: X-CUBE-AI on Cortex-M7, about "
+      "1.2 cycles per MAC end to end (MLPerf Tiny ResNet-8). QEMU counts instructions, not "
+      "cycles.\n\n";
   md +=
       "## DeepSHAP cost against background size\n\n| agent | background | size | float DeepSHAP "
       "(us) | generated shap_step (us) | detector accuracy |\n|---|---|---|---|---|---|\n";

@@ -192,10 +192,15 @@ nlohmann::json measure_mcu(const WcetOptions& o, const McuTarget& t) {
             {"monitor", to_json(stack_bound(g, "MonitorTask::activate"))}}}};
 }
 
-fs::path build_host_harness(const WcetOptions& o) {
-  const fs::path dir = fs::absolute(o.out_dir / "work" / "host");
+fs::path build_host_harness(const WcetOptions& o, bool native) {
+  const fs::path dir = fs::absolute(o.out_dir / "work" / (native ? "host-native" : "host"));
   spdlog::info("building the host harness in {}", dir.string());
-  build_project(o, dir, {"-DCMAKE_BUILD_TYPE=Release"}, "host");
+  std::vector<std::string> defs = {"-DCMAKE_BUILD_TYPE=Release"};
+  if (native) {
+    defs.emplace_back("-DJEZERO_WCET_OPT=O3");
+    defs.emplace_back("-DCMAKE_CXX_FLAGS=-march=native");
+  }
+  build_project(o, dir, defs, native ? "native host" : "host");
   return dir;
 }
 

@@ -46,7 +46,10 @@ nlohmann::json run_wcet(const WcetOptions& o);
 // The parts, for `jezero bench infer`: the host harness (wcet_timing,
 // wcet_bench) built in out_dir/work/host; one Cortex-M image built and run
 // on o.mcu_inputs (size, instruction counts, stack), as report.json's "mcu".
-std::filesystem::path build_host_harness(const WcetOptions& o);
+// `native`: in out_dir/work/host-native at -O3 -march=native instead of the
+// flight flags' -O2 for a generic x86-64 (the peers' libraries pick this
+// machine's vector units at run time).
+std::filesystem::path build_host_harness(const WcetOptions& o, bool native = false);
 nlohmann::json measure_mcu(const WcetOptions& o, const McuTarget& t);
 
 // Parsers of what the tools print (tested on their own).

@@ -60,4 +60,7 @@ sed -e 's/^max_time_s = .*/max_time_s = 300.0/' "$work/configs/tiny.toml" > "$wo
 # training split), so the column stays empty; the bench still reads it.
 grep -q '"accuracy_note": "the bundle.s detector on up to' "$work/bench/bench_infer.json" ||
   { cat "$work/bench/bench_infer.md"; exit 1; }
+# Both builds of the generated code are timed beside the float peers.
+grep -q '"fixed_native_ns"' "$work/bench/bench_infer.json" ||
+  { cat "$work/bench/bench_infer.md"; exit 1; }
 echo "attack tables smoke test passed"
