@@ -215,8 +215,9 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
       const Eigen::Vector3d a(run.action()[0], run.action()[1], run.action()[2]);
       std::copy(run.features().begin(), run.features().end(), features.data());
       head.forward(features, estimate);
+      // BaselineController::action is within [-1, 1]^3 (its thrust is clamped).
       figures.add(env.state(), env.v0_mps(), estimate.data(), a,
-                  labeller.action(env.state(), env.v0_mps()).cwiseMax(-1).cwiseMin(1));
+                  labeller.action(env.state(), env.v0_mps()));
       const sim::StepResult& r = env.step(a);
       outcome = band_exit(r, k);
       if (outcome == "handed_over") {

@@ -36,12 +36,11 @@ ProbeReport probe_estimator(sim::LandingEnv& env, const ProbeOptions& o) {
                                   fmt::format("probe band {}", o.band), &pairs);
 
   const BandScale scale = band_scale(sc, o.band);
-  const auto [z_lo, z_hi] = band_altitude_range(sc, o.band);
-  const double width = (z_hi - z_lo) / o.bins;
-  r.bins.resize(static_cast<std::size_t>(o.bins));
-  for (int b = 0; b < o.bins; ++b) {
-    r.bins[static_cast<std::size_t>(b)].z_lo_m = z_lo + b * width;
-    r.bins[static_cast<std::size_t>(b)].z_hi_m = z_lo + (b + 1) * width;
+  const AltitudeBins bins(sc, o.band, o.bins);
+  r.bins.resize(static_cast<std::size_t>(bins.count));
+  for (std::size_t b = 0; b < r.bins.size(); ++b) {
+    r.bins[b].z_lo_m = bins.lo_m(b);
+    r.bins[b].z_hi_m = bins.hi_m(b);
   }
   struct Sums {
     std::vector<double> p, v, d2;
@@ -56,9 +55,7 @@ ProbeReport probe_estimator(sim::LandingEnv& env, const ProbeOptions& o) {
     for (int i = 0; i < h.samples(); ++i) {
       const auto e = y.col(i);
       const float* t = &h.target[static_cast<std::size_t>(i) * static_cast<std::size_t>(h.targets)];
-      const double z = t[2] * scale.position_m;
-      const auto b = static_cast<std::size_t>(
-          std::clamp(static_cast<int>(std::floor((z - z_lo) / width)), 0, o.bins - 1));
+      const std::size_t b = bins.of(t[2] * scale.position_m);
       const double ex = (e[0] - t[0]) * scale.position_m, ey = (e[1] - t[1]) * scale.position_m;
       double ev = 0.0;
       for (int a = 3; a < 6; ++a) ev += std::pow((e[a] - t[a]) * scale.velocity_mps, 2);

@@ -5,31 +5,21 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/camera.hpp"
-#include "trainer/random_pairs.hpp"
-#include "trainer/state_encoding.hpp"
 
 namespace jezero::trainer {
 
 OwnFlightFigures::OwnFlightFigures(const sim::Scenario& s, int band, int bins)
-    : s_(s), band_(band), bins_(static_cast<std::size_t>(std::max(1, bins))) {
-  const auto [lo, hi] = band_altitude_range(s, band);
-  const double w = (hi - lo) / static_cast<double>(bins_.size());
-  for (std::size_t b = 0; b < bins_.size(); ++b) {
-    bins_[b].lo = lo + w * static_cast<double>(b);
-    bins_[b].hi = lo + w * static_cast<double>(b + 1);
-  }
-}
+    : s_(s),
+      band_(band),
+      altitudes_(s, band, bins),
+      bins_(static_cast<std::size_t>(altitudes_.count)) {}
 
 void OwnFlightFigures::add(const sim::LanderState& state, double v0_mps, const float* estimate,
                            const Eigen::Vector3d& action, const Eigen::Vector3d& label) {
   float t[kEstimatorTargets];
   encode_estimator_targets(s_, band_, state, v0_mps, t);
   const BandScale sc = band_scale(s_, band_);
-  const double w = bins_[0].hi - bins_[0].lo;
-  const auto b = static_cast<std::size_t>(
-      std::clamp(static_cast<int>(std::floor((state.p_m.z() - bins_[0].lo) / w)), 0,
-                 static_cast<int>(bins_.size()) - 1));
-  Bin& bin = bins_[b];
+  Bin& bin = bins_[altitudes_.of(state.p_m.z())];
   ++bin.n;
   for (int i = 0; i < 2; ++i) {
     bin.p += std::pow((estimate[i] - t[i]) * sc.position_m, 2);
@@ -42,10 +32,11 @@ void OwnFlightFigures::add(const sim::LanderState& state, double v0_mps, const f
 
 nlohmann::json OwnFlightFigures::json(const std::vector<HandOver>& handed) const {
   nlohmann::json bins = nlohmann::json::array();
-  for (const Bin& b : bins_) {
+  for (std::size_t i = 0; i < bins_.size(); ++i) {
+    const Bin& b = bins_[i];
     const double n = std::max(1, b.n);
-    bins.push_back({{"z_lo_m", b.lo},
-                    {"z_hi_m", b.hi},
+    bins.push_back({{"z_lo_m", altitudes_.lo_m(i)},
+                    {"z_hi_m", altitudes_.hi_m(i)},
                     {"samples", b.n},
                     {"lateral_position_rmse_m", std::sqrt(b.p / n)},
                     {"lateral_velocity_rmse_mps", std::sqrt(b.v / n)},

@@ -12,6 +12,7 @@
 #include "sim/dynamics.hpp"
 #include "sim/scenario.hpp"
 #include "trainer/demonstrations.hpp"
+#include "trainer/state_encoding.hpp"
 
 namespace jezero::trainer {
 
@@ -30,12 +31,12 @@ class OwnFlightFigures {
 
  private:
   struct Bin {
-    double lo = 0, hi = 0;
     int n = 0;
     double p = 0, v = 0, track = 0, action = 0, label = 0;
   };
   const sim::Scenario& s_;
   int band_;
+  AltitudeBins altitudes_;
   std::vector<Bin> bins_;
 };
 

@@ -11,12 +11,6 @@
 
 namespace jezero::trainer {
 
-std::pair<double, double> band_altitude_range(const sim::Scenario& s, int band) {
-  if (band == 1) return {s.episode.agent1_above_m, s.initial.z_m.hi};
-  if (band == 2) return {s.episode.agent3_below_m, s.episode.agent1_above_m};
-  return {0.0, s.episode.agent3_below_m};
-}
-
 FrameSet random_state_pairs(const sim::Scenario& s, const sim::Terrain& terrain, int band, int n,
                             std::uint64_t seed) {
   const auto k = static_cast<std::size_t>(band - 1);

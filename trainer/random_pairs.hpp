@@ -9,16 +9,12 @@
 // constant velocity was `gap` periods earlier make the motion between the two
 // frames the only cue to the velocity.
 #include <cstdint>
-#include <utility>
 
 #include "sim/scenario.hpp"
 #include "sim/terrain.hpp"
 #include "trainer/frame_set.hpp"
 
 namespace jezero::trainer {
-
-// The altitude range of band k: agent 1 up to the highest initial altitude.
-std::pair<double, double> band_altitude_range(const sim::Scenario& s, int band);
 
 // `n` samples of band k (estimator targets as encode_estimator_targets): the
 // position uniform over the band's altitudes and |x|, |y| <= the band's

@@ -1,5 +1,8 @@
 #include "trainer/state_encoding.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "sim/reward.hpp"
 
 namespace jezero::trainer {
@@ -7,6 +10,24 @@ namespace jezero::trainer {
 BandScale band_scale(const sim::Scenario& s, int agent) {
   const auto i = static_cast<std::size_t>(agent - 1);
   return {s.train.position_scale_m.at(i), s.train.velocity_scale_mps.at(i)};
+}
+
+std::pair<double, double> band_altitude_range(const sim::Scenario& s, int band) {
+  if (band == 1) return {s.episode.agent1_above_m, s.initial.z_m.hi};
+  if (band == 2) return {s.episode.agent3_below_m, s.episode.agent1_above_m};
+  return {0.0, s.episode.agent3_below_m};
+}
+
+AltitudeBins::AltitudeBins(const sim::Scenario& s, int band, int count_)
+    : count(std::max(1, count_)) {
+  const auto [lo, hi] = band_altitude_range(s, band);
+  lo_ = lo;
+  width_ = (hi - lo) / count;
+}
+
+std::size_t AltitudeBins::of(double z_m) const {
+  return static_cast<std::size_t>(
+      std::clamp(static_cast<int>(std::floor((z_m - lo_) / width_)), 0, count - 1));
 }
 
 namespace {

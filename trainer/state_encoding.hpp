@@ -4,6 +4,8 @@
 // flying actor only the frames) and the state estimator's regression targets.
 // Both are scaled per agent band so that every entry is of order one.
 #include <array>
+#include <cstddef>
+#include <utility>
 
 #include "sim/dynamics.hpp"
 #include "sim/scenario.hpp"
@@ -22,6 +24,22 @@ struct BandScale {
 };
 
 BandScale band_scale(const sim::Scenario& s, int agent);
+
+// The altitude range of band k: agent 1 up to the highest initial altitude.
+std::pair<double, double> band_altitude_range(const sim::Scenario& s, int band);
+
+// `count` equal altitude bins across band k's range; altitudes outside it
+// fall in the end bins (the reports' per-altitude tables).
+struct AltitudeBins {
+  AltitudeBins(const sim::Scenario& s, int band, int count);
+  std::size_t of(double z_m) const;
+  double lo_m(std::size_t b) const { return lo_ + width_ * static_cast<double>(b); }
+  double hi_m(std::size_t b) const { return lo_m(b + 1); }
+  int count;
+
+ private:
+  double lo_, width_;
+};
 
 void encode_critic_state(const sim::Scenario& s, int agent, const sim::LanderState& st,
                          double v0_mps, float* out);
