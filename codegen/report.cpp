@@ -120,6 +120,14 @@ void layer_table(std::string& s, const std::vector<QLayer>& ls) {
   }
 }
 
+// A figure's split into its two causes, one row per agent.
+void split_table(std::string& s, const char* caption, const char* first, const char* second,
+                 const ErrorFigures& err, double AgentErrors::*a, double AgentErrors::*b) {
+  s += fmt::format("\n{}\n\n| agent | {} | {} |\n|---|---|---|\n", caption, first, second);
+  for (const AgentErrors& e : err.agents)
+    s += fmt::format("| {} | {} | {} |\n", e.index, num(e.*a), num(e.*b));
+}
+
 }  // namespace
 
 std::vector<std::string> over_bounds(const ErrorFigures& e) {
@@ -200,18 +208,18 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
     s += "\n**Over its bound** (the verifier's closed loop says what it costs):\n\n";
     for (const std::string& o : over) s += "- " + o + "\n";
   }
-  s += "\nSplit of the max thrust error (N): from the features' error (float head on the fixed "
-       "features) and the head's own rounding (fixed head against float head on the same "
-       "features).\n\n| agent | from features | head's own |\n|---|---|---|\n";
-  for (const AgentErrors& a : err.agents)
-    s += fmt::format("| {} | {} | {} |\n", a.index, num(a.thrust_from_features_max_n),
-                     num(a.thrust_head_own_max_n));
-  s += "\nSplit of the max P(attack) error: from the SHAP values' error (float detector on the "
-       "fixed SHAP) and the detector's own rounding (fixed detector against float detector on "
-       "the same SHAP).\n\n| agent | from SHAP | detector's own |\n|---|---|---|\n";
-  for (const AgentErrors& a : err.agents)
-    s += fmt::format("| {} | {} | {} |\n", a.index, num(a.p_attack_from_shap_max),
-                     num(a.p_attack_detector_own_max));
+  split_table(s,
+              "Split of the max thrust error (N): from the features' error (float head on the "
+              "fixed features) and the head's own rounding (fixed head against float head on the "
+              "same features).",
+              "from features", "head's own", err, &AgentErrors::thrust_from_features_max_n,
+              &AgentErrors::thrust_head_own_max_n);
+  split_table(s,
+              "Split of the max P(attack) error: from the SHAP values' error (float detector on "
+              "the fixed SHAP) and the detector's own rounding (fixed detector against float "
+              "detector on the same SHAP).",
+              "from SHAP", "detector's own", err, &AgentErrors::p_attack_from_shap_max,
+              &AgentErrors::p_attack_detector_own_max);
   s += "\n## Formats\n\nInterval max: proved by interval arithmetic from the input bounds "
        "(frames in [0, 1]), clipped at each tensor's format. Saturated: integer results clamped on "
        "the calibration data (integer reference).\n\n";
