@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -57,31 +58,45 @@ struct InferOptions {
 // The detector's test accuracy on `agent`'s test frames of the data set when
 // their SHAP matrices are recomputed against `bg` (the data set keeps each
 // frame's raw features): what a smaller background costs the detector.
-struct AccuracyProbe {
-  const trainer::ShapDataset* data = nullptr;
-  trainer::DetectorMonitor* monitor = nullptr;
-  int samples = 0;
+class AccuracyProbe {
+ public:
+  AccuracyProbe() = default;
+  // Picks each agent's test frames once, evenly over them, at most `samples`.
+  AccuracyProbe(const trainer::ShapDataset& data, trainer::DetectorMonitor& monitor, int samples)
+      : data_(&data), monitor_(&monitor) {
+    std::map<int, std::vector<std::size_t>> test;
+    for (std::size_t i = 0; i < data.size(); ++i)
+      if (data.split[i] == trainer::kSplitTest) test[data.agent[i]].push_back(i);
+    for (const auto& [agent, all] : test) {
+      const std::size_t n = std::min<std::size_t>(all.size(), static_cast<std::size_t>(samples));
+      std::vector<std::size_t>& picked = frames_[agent];
+      for (std::size_t j = 0; j < n; ++j) picked.push_back(all[j * all.size() / n]);
+    }
+  }
+  bool active() const { return data_ != nullptr; }
   nlohmann::json operator()(int agent, const nn::Mlp<double>& head,
                             const nn::Background& bg) const {
-    std::vector<std::size_t> test;
-    for (std::size_t i = 0; i < data->size(); ++i)
-      if (data->agent[i] == agent && data->split[i] == trainer::kSplitTest) test.push_back(i);
-    if (test.empty()) return nullptr;
-    const std::size_t n = std::min<std::size_t>(test.size(), static_cast<std::size_t>(samples));
-    const auto F = static_cast<Eigen::Index>(data->features);
+    const auto it = frames_.find(agent);
+    if (it == frames_.end()) return nullptr;
+    const auto F = static_cast<Eigen::Index>(data_->features);
     int correct = 0;
-    for (std::size_t j = 0; j < n; ++j) {
-      const std::size_t i = test[j * test.size() / n];  // evenly over the test frames
+    for (const std::size_t i : it->second) {
       nn::Vec<double> x(F);
       for (Eigen::Index f = 0; f < F; ++f)
-        x(f) = data->raw[i * static_cast<std::size_t>(F) + static_cast<std::size_t>(f)];
+        x(f) = data_->raw[i * static_cast<std::size_t>(F) + static_cast<std::size_t>(f)];
       const nn::Mat<float> shap = nn::deep_shap(head, x, bg).cast<float>();
-      const bool flagged = monitor->p_attack(shap) > monitor->threshold();
-      correct += flagged == (data->attacked[i] != 0);
+      const bool flagged = monitor_->p_attack(shap) > monitor_->threshold();
+      correct += flagged == (data_->attacked[i] != 0);
     }
+    const std::size_t n = it->second.size();
     return {{"accuracy", static_cast<double>(correct) / static_cast<double>(n)},
             {"accuracy_frames", n}};
   }
+
+ private:
+  const trainer::ShapDataset* data_ = nullptr;
+  trainer::DetectorMonitor* monitor_ = nullptr;
+  std::map<int, std::vector<std::size_t>> frames_;  // per agent: the test frames scored
 };
 
 double median(std::vector<double> v) {
@@ -285,7 +300,7 @@ void run_infer(const InferOptions& o) {
                                    data.actions, data.features, b.arch.actions, b.arch.features()));
     monitor = std::make_unique<trainer::DetectorMonitor>(
         nn::detector_from_graph(b.detector, b.arch, b.detector_file), b.detector_threshold);
-    accuracy = {&data, monitor.get(), o.accuracy_samples};
+    accuracy = AccuracyProbe(data, *monitor, o.accuracy_samples);
   }
   // kBackground of the generated code: one count per agent (an int before).
   auto fixed_bg = [&fixed](int agent) {
@@ -318,7 +333,7 @@ void run_infer(const InferOptions& o) {
                             {"size", bg.size()},
                             {"float_deepshap_ns", median(ns)},
                             {"accuracy", nullptr}};
-      if (accuracy.data != nullptr) {
+      if (accuracy.active()) {
         const nlohmann::json a = accuracy(agent.index, head, bg);
         if (!a.is_null()) row.update(a);
       }
