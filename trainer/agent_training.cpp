@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "common/atomic_file.hpp"
@@ -240,8 +241,9 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
 // starts episode e of a round.
 BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
                     nn::Actor<float>& actor, nn::Dense<float>& head, Sac& sac,
-                    const BandData& demos, const FrameSet& pairs, int bc_updates, nn::Rng& rng,
-                    nlohmann::json& report, const std::function<void(int, int)>& reset) {
+                    const BandData& demos, const std::function<const FrameSet&()>& pairs,
+                    int bc_updates, nn::Rng& rng, nlohmann::json& report,
+                    const std::function<void(int, int)>& reset) {
   const sim::TrainParams& tp = ctx.scenario.train;
   const fs::path path = ctx.layout.dagger(k);
   BandData data;
@@ -276,7 +278,7 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
         env, k, actor, expert, beta, episodes, [&](int e) { reset(round, e); }, data, rng);
     const EstimatorReport er =
         pretrain_estimator(actor.extractor, head, data.frames, tp, tp.dagger_epochs, rng,
-                           fmt::format("agent {} estimator, DAgger round {}", k, round), &pairs);
+                           fmt::format("agent {} estimator, DAgger round {}", k, round), &pairs());
     report["dagger"].push_back(
         {{"round", round},
          {"expert_share", beta},
@@ -334,11 +336,18 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
 
   // 1. The extractor as a state estimator; its linear head is kept for the
   // DAgger rounds, which continue its training. The random-state pairs are
-  // drawn again on a resume (the same seed gives the same pairs).
-  const auto n_pairs = static_cast<int>(tp.estimator_random_pairs[static_cast<std::size_t>(k - 1)] *
-                                        std::min(1.0, ctx.budget_scale));
-  const FrameSet pairs = random_state_pairs(sc, env.terrain(), k, n_pairs,
-                                            tp.seed * 104729ULL + static_cast<std::uint64_t>(k));
+  // drawn when a stage first needs them: again on a resume (the same seed
+  // gives the same pairs), not at all once the estimator and DAgger are done.
+  std::optional<FrameSet> drawn_pairs;
+  const std::function<const FrameSet&()> pairs = [&]() -> const FrameSet& {
+    if (!drawn_pairs) {
+      const auto n = static_cast<int>(tp.estimator_random_pairs[static_cast<std::size_t>(k - 1)] *
+                                      std::min(1.0, ctx.budget_scale));
+      drawn_pairs = random_state_pairs(sc, env.terrain(), k, n,
+                                       tp.seed * 104729ULL + static_cast<std::uint64_t>(k));
+    }
+    return *drawn_pairs;
+  };
   nn::Dense<float> head(ctx.arch.features(), kEstimatorTargets);
   head.init(rng);
   const fs::path head_path = L.estimator(k).string() + ".head";
@@ -351,7 +360,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   } else {
     const EstimatorReport er =
         pretrain_estimator(actor.extractor, head, demos.frames, tp, tp.estimator_epochs, rng,
-                           "agent " + std::to_string(k) + " estimator", &pairs);
+                           "agent " + std::to_string(k) + " estimator", &pairs());
     res.report["estimator"] = estimator_json(er, tp, k);
     save_dense(head_path, head);
     save_actor(L.estimator(k), actor);
