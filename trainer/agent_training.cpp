@@ -353,7 +353,10 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   const fs::path head_path = L.estimator(k).string() + ".head";
   if (fs::exists(L.estimator(k))) {
     load_actor(L.estimator(k), actor);
-    load_dense(head_path, head);
+    // The newest head: the last DAgger round's once one is checkpointed (its
+    // resume and the selection's figures read it), else the estimator's.
+    load_dense(fs::exists(L.dagger(k)) ? fs::path(L.dagger(k).string() + ".head") : head_path,
+               head);
     std::ifstream in(report_path);
     res.report = nlohmann::json::parse(in);
     spdlog::info("agent {}: estimator trained earlier, loaded", k);
@@ -404,9 +407,6 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     episodes = ar::get<std::int64_t>(in);
     earlier_s = ar::get<double>(in);
     curve = LearningCurve::load(in);
-    // The estimate the selection reports is the last DAgger round's head.
-    const fs::path dagger_head = L.dagger(k).string() + ".head";
-    if (fs::exists(dagger_head)) load_dense(dagger_head, head);
     spdlog::info("agent {}: resuming SAC at step {} of {}", k, step, env_steps);
   } else {
     const auto bc_updates = static_cast<int>(tp.bc_updates * std::min(1.0, ctx.budget_scale * 10));
