@@ -314,12 +314,14 @@ void read_train(Section s, TrainParams& p) {
   p.estimator_epochs = static_cast<int>(s.integer("estimator_epochs", 1, 100000));
   p.estimator_random_pairs = s.integers("estimator_random_pairs", 3, 3, 0, 10000000);
   p.random_pair_speed_mps = s.numbers("random_pair_speed_mps", 3, 3, 0.0, 1e4);
+  p.random_pair_descent_mps = s.numbers("random_pair_descent_mps", 3, 3, 0.0, 1e4);
+  p.random_pair_view_widths = s.numbers("random_pair_view_widths", 3, 3, 0.0, 1e3);
   p.estimator_batch = static_cast<int>(s.integer("estimator_batch", 1, 1 << 16));
   p.estimator_lr = s.number("estimator_lr", 1e-12, 1.0);
   p.estimator_validation_fraction = s.number("estimator_validation_fraction", 0.01, 0.5);
   p.bc_updates = static_cast<int>(s.integer("bc_updates", 0, 100000000));
-  p.dagger_rounds = static_cast<int>(s.integer("dagger_rounds", 0, 1000));
-  p.dagger_episodes = static_cast<int>(s.integer("dagger_episodes", 1, 1000000));
+  p.dagger_rounds = s.integers("dagger_rounds", 3, 3, 0, 1000);
+  p.dagger_episodes = s.integers("dagger_episodes", 3, 3, 1, 1000000);
   p.dagger_expert_share = s.number("dagger_expert_share", 0.0, 1.0);
   p.dagger_epochs = static_cast<int>(s.integer("dagger_epochs", 1, 100000));
   p.sac_env_steps = s.integers("sac_env_steps", 3, 3, 0, 100000000);

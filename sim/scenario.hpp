@@ -144,19 +144,24 @@ struct TrainParams {
   // per agent: estimator samples at random states, velocity independent of
   // position (trainer/random_pairs.hpp); 0: flights only
   std::vector<int> estimator_random_pairs;
-  std::vector<double> random_pair_speed_mps;  // per agent: their lateral speed bound
+  std::vector<double> random_pair_speed_mps;    // per agent: their lateral speed bound
+  std::vector<double> random_pair_descent_mps;  // per agent: their descent speed bound
+  // per agent: 0 draws the lateral offset over +- the position scale; w > 0
+  // within +- w half-widths of the nadir view at the drawn altitude, so that
+  // a band flown close to the target trains on views that hold it
+  std::vector<double> random_pair_view_widths;
   int estimator_batch{};
   double estimator_lr{};                   // Adam
   double estimator_validation_fraction{};  // held out to report the estimator's error
   int bc_updates{};  // behaviour-cloning steps of the actor head before SAC (0: off)
   // DAgger (Ross et al. 2011): rounds of flying the vision agent, labelling
   // its own states with the baseline, retraining on everything seen so far.
-  int dagger_rounds{};             // 0: off
-  int dagger_episodes{};           // flights per round and agent
-  double dagger_expert_share{};    // beta: in round r each step is the expert's with beta^r
-  int dagger_epochs{};             // estimator passes over the aggregated data per round
-  std::vector<int> sac_env_steps;  // per agent: environment steps of SAC
-  int sac_warmup_steps{};          // steps before the first update
+  std::vector<int> dagger_rounds;    // per agent; 0: off
+  std::vector<int> dagger_episodes;  // per agent: flights per round
+  double dagger_expert_share{};      // beta: in round r each step is the expert's with beta^r
+  int dagger_epochs{};               // estimator passes over the aggregated data per round
+  std::vector<int> sac_env_steps;    // per agent: environment steps of SAC
+  int sac_warmup_steps{};            // steps before the first update
   int sac_updates_per_step{};
   std::vector<double> position_scale_m;    // per agent: position scale of the state vectors
   std::vector<double> velocity_scale_mps;  // per agent: velocity scale

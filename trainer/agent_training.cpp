@@ -266,9 +266,10 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
   }
   const sim::BaselineController expert(ctx.scenario, env.dynamics(),
                                        ctx.scenario.train.label_time_constant_s);
+  const auto band = static_cast<std::size_t>(k - 1);
   const int episodes =
-      std::max(1, static_cast<int>(tp.dagger_episodes * std::min(1.0, ctx.budget_scale * 4)));
-  while (round < tp.dagger_rounds) {
+      std::max(1, static_cast<int>(tp.dagger_episodes[band] * std::min(1.0, ctx.budget_scale * 4)));
+  while (round < tp.dagger_rounds[band]) {
     ++round;
     const auto t0 = Clock::now();
     const double bc = clone_expert(sac, features_of(actor.extractor, data.frames), data.steps,

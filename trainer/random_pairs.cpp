@@ -22,6 +22,8 @@ FrameSet random_state_pairs(const sim::Scenario& s, const sim::Terrain& terrain,
   const auto [z_lo, z_hi] = band_altitude_range(s, band);
   const BandScale scale = band_scale(s, band);
   const double lateral = s.train.random_pair_speed_mps.at(k);
+  const double descent = s.train.random_pair_descent_mps.at(k);
+  const double view_widths = s.train.random_pair_view_widths.at(k);
   const double back_s = s.episode.frame_gap_steps.at(k) * s.lander.control_period_s;
   // Not below a metre: the nadir view of a lander on the ground is its own pad.
   const double z_min = std::max(z_lo, 1.0);
@@ -33,8 +35,14 @@ FrameSet random_state_pairs(const sim::Scenario& s, const sim::Terrain& terrain,
     sim::LanderState st;
     st.p_m = {rng.uniform(-scale.position_m, scale.position_m),
               rng.uniform(-scale.position_m, scale.position_m), rng.uniform(z_min, z_hi)};
+    if (view_widths > 0) {
+      // The same draws, shrunk towards the target: agent 3 flies within a
+      // few metres of it, where a +-30 m offset would mostly not see it.
+      const double half = view_widths * 0.5 * camera.footprint_m(st.p_m.z());
+      st.p_m.head<2>() *= std::min(1.0, half / scale.position_m);
+    }
     st.v_mps = {rng.uniform(-lateral, lateral), rng.uniform(-lateral, lateral),
-                rng.uniform(-scale.velocity_mps, 0.0)};
+                rng.uniform(-descent, 0.0)};
     st.mass_kg = s.lander.wet_mass_kg;
     const Eigen::Vector3d v_init(rng.uniform(s.initial.vx_mps.lo, s.initial.vx_mps.hi),
                                  rng.uniform(s.initial.vy_mps.lo, s.initial.vy_mps.hi),

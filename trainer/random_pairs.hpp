@@ -17,11 +17,12 @@
 namespace jezero::trainer {
 
 // `n` samples of band k (estimator targets as encode_estimator_targets): the
-// position uniform over the band's altitudes and |x|, |y| <= the band's
-// position scale; lateral velocity components uniform within
-// [train] random_pair_speed_mps, vertical in [-velocity scale, 0]; v0 as the
-// initial ranges draw it. Views that lose the camera are drawn again.
-// Deterministic for a seed.
+// altitude uniform over the band's; |x|, |y| uniform up to the band's
+// position scale or, where [train] random_pair_view_widths gives w > 0, up to
+// the lesser of that and w half-widths of the nadir view at that altitude;
+// lateral velocity components uniform within random_pair_speed_mps, vertical
+// in [-random_pair_descent_mps, 0]; v0 as the initial ranges draw it. Views
+// that lose the camera are drawn again. Deterministic for a seed.
 FrameSet random_state_pairs(const sim::Scenario& s, const sim::Terrain& terrain, int band, int n,
                             std::uint64_t seed);
 

@@ -80,11 +80,14 @@ TEST(Scenario, InconsistentValuesRefused) {
 
 TEST(Scenario, FrameGapIsOnePerAgentWithinTheExecutivesRing) {
   const Scenario s = shipped_scenario();
-  EXPECT_GT(s.episode.frame_gap_steps[0], 1);  // band 1 (docs/training.md)
-  EXPECT_EQ(s.episode.frame_gap_steps[1], 1);
-  EXPECT_EQ(s.episode.frame_gap_steps[2], 1);
-  const std::string key =
-      "frame_gap_steps = [" + std::to_string(s.episode.frame_gap_steps[0]) + ", 1, 1]";
+  // The view moves fewer pixels per period the higher the lander flies, so
+  // the higher bands pair frames further apart (docs/training.md).
+  const auto& g = s.episode.frame_gap_steps;
+  EXPECT_GT(g[0], g[1]);
+  EXPECT_GT(g[1], g[2]);
+  EXPECT_GE(g[2], 1);
+  const std::string key = "frame_gap_steps = [" + std::to_string(g[0]) + ", " +
+                          std::to_string(g[1]) + ", " + std::to_string(g[2]) + "]";
   EXPECT_THAT(error_of(key, "frame_gap_steps = [0, 1, 1]"),
               HasSubstr("'episode.frame_gap_steps[0]': expected a value in [1, 50], got 0"));
   EXPECT_THAT(error_of(key, "frame_gap_steps = [51, 1, 1]"),

@@ -68,22 +68,38 @@ TEST(RandomPairs, PreviousFrameIsTheViewAGapBackAtConstantVelocity) {
 
 TEST(RandomPairs, StatesStayInTheBandsRanges) {
   const World& w = world();
-  const int band = 2;
-  const FrameSet fs = random_state_pairs(w.sc, w.terrain, band, 200, 3);
-  const BandScale s = band_scale(w.sc, band);
-  const auto [z_lo, z_hi] = band_altitude_range(w.sc, band);
-  const double lateral = w.sc.train.random_pair_speed_mps[1];
-  for (int i = 0; i < fs.samples(); ++i) {
-    const Eigen::Vector3d p = decode(fs, i, 0, s.position_m);
-    const Eigen::Vector3d v = decode(fs, i, 3, s.velocity_mps);
-    EXPECT_LE(std::abs(p.x()), s.position_m * (1 + 1e-6));
-    EXPECT_LE(std::abs(p.y()), s.position_m * (1 + 1e-6));
-    EXPECT_GE(p.z(), z_lo - 1e-3);
-    EXPECT_LE(p.z(), z_hi + 1e-3);
-    EXPECT_LE(std::abs(v.x()), lateral * (1 + 1e-6));
-    EXPECT_LE(std::abs(v.y()), lateral * (1 + 1e-6));
-    EXPECT_LE(v.z(), 0.0);
-    EXPECT_GE(v.z(), -s.velocity_mps * (1 + 1e-6));
+  // Band 2 as shipped; band 3 with its offsets held to 1.25 nadir half-views
+  // and a descent bound apart from its velocity scale.
+  sim::Scenario near = w.sc;
+  near.train.random_pair_view_widths[2] = 1.25;
+  near.train.random_pair_descent_mps[2] = 12.0;
+  for (const auto& [sc, band] : {std::pair<const sim::Scenario*, int>{&w.sc, 2}, {&near, 3}}) {
+    const auto k = static_cast<std::size_t>(band - 1);
+    const FrameSet fs = random_state_pairs(*sc, w.terrain, band, 200, 3);
+    const BandScale s = band_scale(*sc, band);
+    const auto [z_lo, z_hi] = band_altitude_range(*sc, band);
+    const double lateral = sc->train.random_pair_speed_mps[k];
+    const double descent = sc->train.random_pair_descent_mps[k];
+    const double widths = sc->train.random_pair_view_widths[k];
+    double widest = 0;
+    for (int i = 0; i < fs.samples(); ++i) {
+      const Eigen::Vector3d p = decode(fs, i, 0, s.position_m);
+      const Eigen::Vector3d v = decode(fs, i, 3, s.velocity_mps);
+      const double offset =
+          widths > 0 ? std::min(s.position_m, widths * 0.5 * sim::footprint_m(sc->camera, p.z()))
+                     : s.position_m;
+      EXPECT_LE(std::abs(p.x()), offset * (1 + 1e-5) + 1e-5) << band;
+      EXPECT_LE(std::abs(p.y()), offset * (1 + 1e-5) + 1e-5) << band;
+      widest = std::max(widest, std::max(std::abs(p.x()), std::abs(p.y())) / offset);
+      EXPECT_GE(p.z(), z_lo - 1e-3) << band;
+      EXPECT_LE(p.z(), z_hi + 1e-3) << band;
+      EXPECT_LE(std::abs(v.x()), lateral * (1 + 1e-6)) << band;
+      EXPECT_LE(std::abs(v.y()), lateral * (1 + 1e-6)) << band;
+      EXPECT_LE(v.z(), 0.0) << band;
+      EXPECT_GE(v.z(), -descent * (1 + 1e-6)) << band;
+    }
+    // The offsets fill their range rather than cluster at the target.
+    EXPECT_GT(widest, 0.9) << band;
   }
 }
 
