@@ -26,8 +26,17 @@ void OwnFlightFigures::add(const sim::LanderState& state, double v0_mps, const f
     bin.v += std::pow((estimate[3 + i] - t[3 + i]) * sc.velocity_mps, 2);
     bin.track += std::pow((t[3 + i] - t[6 + i]) * sc.velocity_mps, 2);
   }
-  bin.action += (action - label).squaredNorm();
-  bin.label += label.squaredNorm();
+  const double dz = (estimate[2] - t[2]) * sc.position_m;
+  const double dvz = (estimate[5] - t[5]) * sc.velocity_mps;
+  bin.z += dz * dz;
+  bin.z_sum += dz;
+  bin.vz += dvz * dvz;
+  bin.vz_sum += dvz;
+  bin.track_z_sum += (t[5] - t[8]) * sc.velocity_mps;
+  bin.action += (action - label).head<2>().squaredNorm();
+  bin.label += label.head<2>().squaredNorm();
+  bin.action_z += std::pow(action.z() - label.z(), 2);
+  bin.label_z += std::pow(label.z(), 2);
 }
 
 nlohmann::json OwnFlightFigures::json(const std::vector<HandOver>& handed) const {
@@ -41,8 +50,15 @@ nlohmann::json OwnFlightFigures::json(const std::vector<HandOver>& handed) const
                     {"lateral_position_rmse_m", std::sqrt(b.p / n)},
                     {"lateral_velocity_rmse_mps", std::sqrt(b.v / n)},
                     {"lateral_field_error_rms_mps", std::sqrt(b.track / n)},
-                    {"action_error_rms", std::sqrt(b.action / n)},
-                    {"label_rms", std::sqrt(b.label / n)}});
+                    {"lateral_action_error_rms", std::sqrt(b.action / n)},
+                    {"lateral_label_rms", std::sqrt(b.label / n)},
+                    {"altitude_rmse_m", std::sqrt(b.z / n)},
+                    {"altitude_bias_m", b.z_sum / n},
+                    {"vertical_velocity_rmse_mps", std::sqrt(b.vz / n)},
+                    {"vertical_velocity_bias_mps", b.vz_sum / n},
+                    {"vertical_field_error_mean_mps", b.track_z_sum / n},
+                    {"vertical_action_error_rms", std::sqrt(b.action_z / n)},
+                    {"vertical_label_rms", std::sqrt(b.label_z / n)}});
   }
   nlohmann::json j = {{"bins", bins}, {"handed_over", handed.size()}};
   if (!handed.empty()) {

@@ -1,0 +1,75 @@
+// Own-flight figures (trainer/own_flight_figures.hpp): an estimate off by
+// known amounts on each axis gives those amounts back, laterally and
+// vertically, as RMSE and bias in the altitude bin of the state, and the
+// action error splits into its lateral and vertical parts.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "trainer/own_flight_figures.hpp"
+
+namespace jezero::trainer {
+namespace {
+
+const sim::Scenario& shipped() {
+  static const sim::Scenario s =
+      sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
+  return s;
+}
+
+// The estimate of `st` with position and velocity off by the given metres
+// and metres per second.
+std::vector<float> estimate_off(const sim::Scenario& s, int band, const sim::LanderState& st,
+                                const Eigen::Vector3d& dp, const Eigen::Vector3d& dv) {
+  sim::LanderState off = st;
+  off.p_m += dp;
+  off.v_mps += dv;
+  std::vector<float> e(kEstimatorTargets);
+  encode_estimator_targets(s, band, off, 40.0, e.data());
+  return e;
+}
+
+TEST(OwnFlightFigures, EstimateErrorsComeBackPerAxisAndBin) {
+  const sim::Scenario& s = shipped();
+  const int band = 3;
+  OwnFlightFigures f(s, band, 2);
+  sim::LanderState st;
+  st.mass_kg = s.lander.wet_mass_kg;
+  st.v_mps = {0.5, -0.3, -2.0};
+  // Two steps in the lower bin, alternating the lateral sign, the same
+  // vertical bias; one step in the upper bin with no error.
+  const Eigen::Vector3d label(0.2, -0.1, 0.3);
+  for (int i = 0; i < 2; ++i) {
+    st.p_m = {1.0, 2.0, 4.0 + i};
+    const double sgn = i == 0 ? 1.0 : -1.0;
+    const auto e = estimate_off(s, band, st, {sgn * 3.0, sgn * 4.0, 1.5}, {sgn * 0.6, 0.8, -0.7});
+    f.add(st, 40.0, e.data(), label + Eigen::Vector3d(0.3, 0.4, -0.5), label);
+  }
+  st.p_m = {0.0, 0.0, 25.0};
+  const auto exact = estimate_off(s, band, st, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  f.add(st, 40.0, exact.data(), label, label);
+
+  const nlohmann::json j = f.json({});
+  ASSERT_EQ(j.at("bins").size(), 2u);
+  const auto& low = j.at("bins")[0];
+  EXPECT_EQ(low.at("samples"), 2);
+  // Lateral figures are the RMS length of the horizontal error vector.
+  EXPECT_NEAR(low.at("lateral_position_rmse_m").get<double>(), 5.0, 1e-4);
+  EXPECT_NEAR(low.at("lateral_velocity_rmse_mps").get<double>(), 1.0, 1e-4);
+  EXPECT_NEAR(low.at("altitude_rmse_m").get<double>(), 1.5, 1e-4);
+  EXPECT_NEAR(low.at("altitude_bias_m").get<double>(), 1.5, 1e-4);
+  EXPECT_NEAR(low.at("vertical_velocity_rmse_mps").get<double>(), 0.7, 1e-4);
+  EXPECT_NEAR(low.at("vertical_velocity_bias_mps").get<double>(), -0.7, 1e-4);
+  EXPECT_NEAR(low.at("lateral_action_error_rms").get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(low.at("vertical_action_error_rms").get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(low.at("vertical_label_rms").get<double>(), 0.3, 1e-9);
+  const auto& high = j.at("bins")[1];
+  EXPECT_EQ(high.at("samples"), 1);
+  EXPECT_NEAR(high.at("altitude_rmse_m").get<double>(), 0.0, 1e-4);
+  EXPECT_NEAR(high.at("vertical_velocity_bias_mps").get<double>(), 0.0, 1e-4);
+  EXPECT_NEAR(high.at("lateral_action_error_rms").get<double>(), 0.0, 1e-12);
+  EXPECT_FALSE(j.contains("handover_median_distance_m"));
+}
+
+}  // namespace
+}  // namespace jezero::trainer
