@@ -96,6 +96,27 @@ TEST(Scenario, FrameGapIsOnePerAgentWithinTheExecutivesRing) {
   EXPECT_THAT(error_of(key, "frame_gap_steps = [2.5, 1, 1]"), HasSubstr("integers"));
 }
 
+// A scenario written before DAgger and the random pairs were set per agent
+// is refused by name, not read as one value for every band.
+TEST(Scenario, PerAgentTrainingKeysRefuseOneValue) {
+  const Scenario s = shipped_scenario();
+  const auto list = [](const auto& v) {
+    std::string t = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) t += (i ? ", " : "") + std::to_string(v[i]);
+    return t + "]";
+  };
+  EXPECT_THAT(error_of("dagger_rounds = " + list(s.train.dagger_rounds), "dagger_rounds = 3"),
+              HasSubstr("'train.dagger_rounds': expected an array of 3 numbers"));
+  EXPECT_THAT(
+      error_of("dagger_episodes = " + list(s.train.dagger_episodes), "dagger_episodes = [1, 2]"),
+      HasSubstr("'train.dagger_episodes'"));
+  EXPECT_THAT(error_of("random_pair_view_widths = [", "random_pair_view_widths = [-1.0, "),
+              HasSubstr("'train.random_pair_view_widths': expected an array of 3 numbers in [0, "
+                        "1000], got 4 elements"));
+  EXPECT_THAT(error_of("random_pair_descent_mps = [", "random_pair_descent_mps = 5.0 #"),
+              HasSubstr("'train.random_pair_descent_mps'"));
+}
+
 TEST(Scenario, MissingFileNamesIt) {
   try {
     load_scenario("/nonexistent/scenario.toml");
