@@ -61,10 +61,15 @@ TEST(Dagger, LabelsEveryVisitedStateWithTheBaselineAndStopsAtTheBand) {
   float t0[kEstimatorTargets];
   encode_estimator_targets(w.sc, 3, s0, 40.0, t0);
   for (int i = 0; i < kEstimatorTargets; ++i) EXPECT_FLOAT_EQ(data.frames.target[i], t0[i]);
-  // Frames are stored once: a step's next frame is the following step's current.
-  for (std::size_t i = 0; i + 1 < data.steps.size() / 2; ++i) {
+  // Frames are stored once: a step's next frame is the following step's
+  // current, and its previous one the current of the step the band's frame
+  // gap back (the flight's first frame while fewer steps exist).
+  const auto gap = static_cast<std::size_t>(w.sc.episode.frame_gap_steps[2]);
+  const std::size_t flight = data.steps.size() / 2;
+  for (std::size_t i = 0; i + 1 < flight; ++i) {
     EXPECT_EQ(data.steps[i].next, data.steps[i + 1].cur);
-    EXPECT_EQ(data.steps[i].cur, data.steps[i + 1].prev);
+    const std::size_t back = i + 1 >= gap ? i + 1 - gap : 0;
+    EXPECT_EQ(data.steps[i + 1].prev, data.steps[back].cur) << "step " << i + 1;
   }
 }
 

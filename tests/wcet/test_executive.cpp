@@ -136,10 +136,11 @@ TEST(Executive, TasksMatchTheGeneratedStepsAndHandOver) {
 }
 
 TEST(Executive, EachAgentGetsTheFrameItsGapAsksFor) {
-  // The golden fixture's agent 1 pairs frames G periods apart (the shipped
-  // scenario's gap), agents 2 and 3 adjacent ones; the ring holds G + 1.
+  // The golden fixture pairs frames as the shipped scenario does: agent 1 G
+  // periods apart, agent 3 G3 < G; the ring holds G + 1.
   constexpr int G = gen::kFrameGapSteps[0];
-  static_assert(G > 2 && gen::kFrameGapSteps[2] == 1 && gen::kFrameHistory == G + 1);
+  constexpr int G3 = gen::kFrameGapSteps[2];
+  static_assert(G > 2 && G3 >= 1 && G3 < G && gen::kFrameHistory == G + 1);
   Rng rng(82);
   constexpr int kFrames = 2 * G + 10;
   static std::uint8_t f[kFrames][gen::kFrameBytes];
@@ -157,7 +158,7 @@ TEST(Executive, EachAgentGetsTheFrameItsGapAsksFor) {
     const bool agent1 = i < G + 10;  // past a full ring, then agent 3
     const std::int32_t alt = agent1 ? high : low;
     // Before G frames exist agent 1 gets the oldest one, the first.
-    const int prev = agent1 ? std::max(0, i - G) : i - 1;
+    const int prev = agent1 ? std::max(0, i - G) : i - G3;
     std::memcpy(g_gnc.camera_frame(), f[i], gen::kFrameBytes);
     GncCommand c;
     g_gnc.activate(alt, c);
@@ -166,7 +167,7 @@ TEST(Executive, EachAgentGetsTheFrameItsGapAsksFor) {
     EXPECT_EQ(std::memcmp(c.actions_q15, act, sizeof act), 0) << "activation " << i;
     EXPECT_EQ(std::memcmp(msg.features, feat, sizeof feat), 0) << "activation " << i;
     // Another frame of the ring would give other features.
-    const int other = agent1 ? std::max(0, i - G + 1) : std::max(0, i - G);
+    const int other = agent1 ? std::max(0, i - G + 1) : i - G3 + 1;
     if (other != prev) {
       gen::gnc_step(f[i], f[other], alt, feat, act);
       EXPECT_NE(std::memcmp(msg.features, feat, sizeof feat), 0) << "activation " << i;
