@@ -11,6 +11,7 @@ namespace jezero::trainer {
 OwnFlightFigures::OwnFlightFigures(const sim::Scenario& s, int band, int bins)
     : s_(s),
       band_(band),
+      scale_(band_scale(s, band)),
       altitudes_(s, band, bins),
       bins_(static_cast<std::size_t>(altitudes_.count)) {}
 
@@ -18,7 +19,7 @@ void OwnFlightFigures::add(const sim::LanderState& state, double v0_mps, const f
                            const Eigen::Vector3d& action, const Eigen::Vector3d& label) {
   float t[kEstimatorTargets];
   encode_estimator_targets(s_, band_, state, v0_mps, t);
-  const BandScale sc = band_scale(s_, band_);
+  const BandScale& sc = scale_;
   Bin& bin = bins_[altitudes_.of(state.p_m.z())];
   ++bin.n;
   for (int i = 0; i < 2; ++i) {

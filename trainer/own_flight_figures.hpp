@@ -42,6 +42,7 @@ class OwnFlightFigures {
   };
   const sim::Scenario& s_;
   int band_;
+  BandScale scale_;
   AltitudeBins altitudes_;
   std::vector<Bin> bins_;
 };

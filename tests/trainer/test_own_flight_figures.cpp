@@ -6,14 +6,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/sim/scenario_fixture.hpp"
 #include "trainer/own_flight_figures.hpp"
 
 namespace jezero::trainer {
 namespace {
 
 const sim::Scenario& shipped() {
-  static const sim::Scenario s =
-      sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
+  static const sim::Scenario s = sim::testing::shipped_scenario();
   return s;
 }
 
