@@ -86,6 +86,11 @@ struct QAgent {
   int background = 0;                        // N
   std::vector<std::int16_t> bg_features;     // [N][F]
   std::vector<std::int32_t> bg_weights_q16;  // N
+  // Largest |bundle background feature - its int16 value|: 0 when the bundle
+  // stores the background on a grid the features format holds (nn/deepshap.hpp
+  // kBackgroundGridBits); else float and fixed DeepSHAP explain against
+  // slightly different backgrounds, and the report says so.
+  double bg_rounding_max = 0.0;
   std::vector<TensorInfo> tensors;
 };
 

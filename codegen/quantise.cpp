@@ -374,8 +374,12 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     const int ff = a.extractor.back().out_frac;
     a.bg_features.resize(static_cast<std::size_t>(bg.size() * q.features));
     for (int j = 0; j < bg.size(); ++j)
-      for (int i = 0; i < q.features; ++i)
-        a.bg_features[static_cast<std::size_t>(j * q.features + i)] = q16(bg.features(i, j), ff);
+      for (int i = 0; i < q.features; ++i) {
+        const std::int16_t v = q16(bg.features(i, j), ff);
+        a.bg_features[static_cast<std::size_t>(j * q.features + i)] = v;
+        a.bg_rounding_max =
+            std::max(a.bg_rounding_max, std::abs(bg.features(i, j) - std::ldexp(v, -ff)));
+      }
 
     // The wide pre-activations of DeepSHAP's rescale: int32 with two bits
     // of headroom over the calibration and background pre-activations.

@@ -52,11 +52,15 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
       if (i % every != 0) continue;
       // SHAP and detector: fixed on the fixed features, float on the float ones.
       const std::vector<double> phi = run_shap(fa, t.features(), qz.backgrounds[k], nullptr);
+      const std::vector<double> phi_fq = run_shap(fa, fq, qz.backgrounds[k], nullptr);
       ref::shap(q, a, f.data(), s.data());
       const double sf = std::ldexp(1.0, -q.shap_frac);
       for (std::size_t j = 0; j < phi.size(); ++j) {
         const double err = std::abs(phi[j] - s[j] * sf);
         ae.shap_max = std::max(ae.shap_max, err);
+        ae.shap_from_features_max =
+            std::max(ae.shap_from_features_max, std::abs(phi_fq[j] - phi[j]));
+        ae.shap_own_max = std::max(ae.shap_own_max, std::abs(s[j] * sf - phi_fq[j]));
         ae.shap_scale = std::max(ae.shap_scale, std::abs(phi[j]));
         shap_sum += err;
       }
@@ -202,6 +206,16 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
                      a.shap_frames, num(a.shap_max), num(a.shap_rel()), num(a.shap_bound),
                      num(a.shap_mean), num(a.shap_scale), num(a.p_attack_max));
   const std::vector<std::string> over = over_bounds(err);
+  s += "\nBackgrounds in the features format:";
+  for (const QAgent& a : q.agents)
+    s += a.bg_rounding_max == 0.0
+             ? fmt::format(" agent {} exact (Q{});", a.index, a.extractor.back().out_frac)
+             : fmt::format(
+                   " agent {} rounded to Q{} (max change {}: float DeepSHAP explains "
+                   "against the unrounded one, docs/codegen.md);",
+                   a.index, a.extractor.back().out_frac, num(a.bg_rounding_max));
+  s.back() = '.';
+  s += "\n";
   if (over.empty()) {
     s += "\nEvery figure is within its bound.\n";
   } else {
@@ -214,6 +228,12 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
               "same features).",
               "from features", "head's own", err, &AgentErrors::thrust_from_features_max_n,
               &AgentErrors::thrust_head_own_max_n);
+  split_table(s,
+              "Split of the max SHAP error: from the features' error (float DeepSHAP on the fixed "
+              "features) and the integer DeepSHAP's own rounding (against float DeepSHAP on the "
+              "same features).",
+              "from features", "DeepSHAP's own", err, &AgentErrors::shap_from_features_max,
+              &AgentErrors::shap_own_max);
   split_table(s,
               "Split of the max P(attack) error: from the SHAP values' error (float detector on "
               "the fixed SHAP) and the detector's own rounding (fixed detector against float "

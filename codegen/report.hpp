@@ -37,6 +37,11 @@ struct AgentErrors {
   double shap_max = 0.0, shap_mean = 0.0, shap_scale = 0.0;  // real units; scale = max |SHAP|
   double shap_bound = 0.0;  // the stated bound for shap_max (real units)
   double shap_rel() const { return shap_scale > 0.0 ? shap_max / shap_scale : 0.0; }
+  // Its split: float DeepSHAP on the dequantised fixed features against
+  // float DeepSHAP on the float features (what the features' error costs),
+  // and the integer DeepSHAP against float DeepSHAP on the same fixed
+  // features (its own rounding: multipliers, rescales, mean).
+  double shap_from_features_max = 0.0, shap_own_max = 0.0;
   double p_attack_max = 0.0;  // probability
   // Its split, as the thrust's: the float detector on the dequantised fixed
   // SHAP against the float detector on the float SHAP (what the SHAP error

@@ -13,6 +13,11 @@ Background uniform_background(const Mat<double>& samples) {
   return bg;
 }
 
+Mat<double> on_background_grid(const Mat<double>& samples) {
+  const double scale = std::ldexp(1.0, kBackgroundGridBits);
+  return samples.unaryExpr([scale](double v) { return std::floor(v * scale + 0.5) / scale; });
+}
+
 void validate(const Background& bg, int features) {
   if (bg.features.rows() != features)
     throw std::invalid_argument("background has " + std::to_string(bg.features.rows()) +

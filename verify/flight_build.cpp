@@ -58,6 +58,8 @@ nlohmann::json errors_json(const codegen::ErrorFigures& e) {
                       {"thrust_error_mean_n", a.thrust_mean_n},
                       {"shap_error_max", a.shap_max},
                       {"shap_scale", a.shap_scale},
+                      {"shap_error_from_features_max", a.shap_from_features_max},
+                      {"shap_error_own_max", a.shap_own_max},
                       {"p_attack_error_max", a.p_attack_max},
                       {"p_attack_error_from_shap_max", a.p_attack_from_shap_max},
                       {"p_attack_error_detector_own_max", a.p_attack_detector_own_max}});

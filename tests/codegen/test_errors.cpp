@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "codegen/reference.hpp"
@@ -25,6 +26,7 @@ void expect_within_bounds(const ErrorFigures& e) {
     EXPECT_LE(a.p_attack_max, kMaxAttackProbError) << "agent " << a.index;
     // Per frame the total is at most the sum of its two parts.
     EXPECT_LE(a.p_attack_max, a.p_attack_from_shap_max + a.p_attack_detector_own_max + 1e-12);
+    EXPECT_LE(a.shap_max, a.shap_from_features_max + a.shap_own_max + 1e-12);
   }
   EXPECT_TRUE(over_bounds(e).empty());
 }
@@ -68,6 +70,24 @@ TEST(Errors, DefaultSizeRandomBundleWithinStatedBounds) {
         a.index, a.thrust_max_n, a.thrust_mean_n, a.shap_max, a.shap_scale, 100 * a.shap_rel());
   // The emitter sizes the arena below the naive sum of the buffers.
   EXPECT_LT(g.emitted.gnc.words, g.emitted.gnc.naive_words);
+  // make_random_bundle stores its backgrounds on the grid: a features format
+  // at least that fine holds them exactly.
+  for (const QAgent& a : g.quantised.q.agents) {
+    ASSERT_GE(a.extractor.back().out_frac, nn::kBackgroundGridBits) << "agent " << a.index;
+    EXPECT_EQ(a.bg_rounding_max, 0.0) << "agent " << a.index;
+  }
+}
+
+// The committed fixture predates the grid: its backgrounds round, by at
+// most half an LSB of the features format, and the report says so.
+TEST(Errors, OffGridBackgroundIsReported) {
+  const Generated& g = testing::tiny();
+  for (const QAgent& a : g.quantised.q.agents) {
+    EXPECT_GT(a.bg_rounding_max, 0.0) << "agent " << a.index;
+    EXPECT_LE(a.bg_rounding_max, std::ldexp(0.5, -a.extractor.back().out_frac))
+        << "agent " << a.index;
+  }
+  EXPECT_NE(g.emitted.files.at("report.md").find("agent 1 rounded to Q"), std::string::npos);
 }
 
 TEST(Errors, AccumulatorsProved) {

@@ -2,6 +2,8 @@
 // (computed here by enumerating every coalition).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "nn/bundle.hpp"
 #include "nn/deepshap.hpp"
 #include "nn/export.hpp"
@@ -97,6 +99,26 @@ TEST(DeepShap, HeadFromAgentGraphMatchesActor) {
   const Mat<double> phi = deep_shap(head, p.features.col(0).cast<double>(), b.agents[0].background);
   const Vec<double> delta = out - expected_output(head, b.agents[0].background);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(phi.row(k).sum(), delta(k), 1e-9);
+}
+
+// On the grid: every value a multiple of 2^-12 (so int16 at Q12 or finer
+// holds it), within half a step of the sample, and rounding again is exact.
+TEST(DeepShap, BackgroundGridHoldsInQ12) {
+  Rng rng(46);
+  const Mat<double> x = random_mat(rng, 16, 200, -7, 7);
+  const Mat<double> g = on_background_grid(x);
+  const double step = std::ldexp(1.0, -kBackgroundGridBits);
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    const double q = g.data()[i] / step;
+    EXPECT_EQ(q, std::round(q)) << i;
+    EXPECT_LE(std::abs(g.data()[i] - x.data()[i]), step / 2) << i;
+  }
+  EXPECT_EQ(on_background_grid(g), g);
+  // Ties round up, as the integer spec rounds.
+  Mat<double> tie(1, 2);
+  tie << 0.5 * step, -0.5 * step;
+  EXPECT_EQ(on_background_grid(tie)(0, 0), step);
+  EXPECT_EQ(on_background_grid(tie)(0, 1), 0.0);
 }
 
 TEST(DeepShap, RejectsBadBackground) {
