@@ -24,4 +24,14 @@ nlohmann::json to_json(const Summary& s) {
   return {{"n", s.n}, {"mean", s.mean}, {"p95", s.p95}, {"max", s.max}, {"min", s.min}};
 }
 
+double sign_test_p(int first_only, int second_only) {
+  const int n = first_only + second_only;
+  // Sum of C(n, k) / 2^n for k >= first_only, in logs so large n stays finite.
+  double p = 0.0;
+  for (int k = std::max(0, first_only); k <= n; ++k)
+    p += std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) -
+                  n * std::log(2.0));
+  return std::min(1.0, p);
+}
+
 }  // namespace jezero

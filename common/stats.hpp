@@ -14,4 +14,11 @@ struct Summary {
 Summary summarize(std::vector<double> values);
 nlohmann::json to_json(const Summary& s);
 
+// One-sided exact sign test (McNemar's, exact) for paired successes: of the
+// pairs where exactly one side succeeded, `first_only` went to the first
+// side and `second_only` to the second. The chance of at least `first_only`
+// of those when both sides succeed equally often: P(X >= first_only),
+// X ~ Binomial(first_only + second_only, 1/2). 1 when there are none.
+double sign_test_p(int first_only, int second_only);
+
 }  // namespace jezero

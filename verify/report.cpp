@@ -124,11 +124,36 @@ VerifyReport make_report(const ReportContext& ctx, const std::vector<EpisodeResu
                              {"all", steps_json(all_steps.steps, cr.thrust_error_max_n)}};
 
   VerifyReport rep;
-  const double float_sr = land["float_clean"]["success_rate"].get<double>();
-  const double fixed_sr = land["fixed_clean"]["success_rate"].get<double>();
-  rep.criteria.push_back({"fixed_success_not_lower",
-                          "fixed-point success rate (clean) >= float success rate (clean)",
-                          fixed_sr, float_sr, fixed_sr >= float_sr});
+  // Both pilots fly each clean initial state; a closed loop that lands 80-90 %
+  // of its descents turns rounding-sized action differences into different
+  // touchdowns, so single seeds disagree both ways (docs/verify.md). "Not
+  // lower" is therefore a paired test on the seeds where exactly one landed.
+  std::map<std::uint64_t, std::pair<int, int>>
+      pairs;  // seed -> (float landed, fixed landed), -1 none
+  for (const EpisodeResult& r : results) {
+    if (r.attack.active()) continue;
+    auto [it, fresh] = pairs.try_emplace(r.seed, -1, -1);
+    (r.pilot == Pilot::kFloat ? it->second.first : it->second.second) = r.landed ? 1 : 0;
+  }
+  int float_only = 0, fixed_only = 0, paired = 0;
+  for (const auto& [seed, p] : pairs) {
+    if (p.first < 0 || p.second < 0) continue;
+    ++paired;
+    float_only += p.first == 1 && p.second == 0 ? 1 : 0;
+    fixed_only += p.first == 0 && p.second == 1 ? 1 : 0;
+  }
+  const double p_lower = sign_test_p(float_only, fixed_only);
+  rep.criteria.push_back(
+      {"fixed_success_not_lower",
+       fmt::format("fixed-point pilot lands as often as the float one (clean: {} / {} against {} "
+                   "/ {}): of {} paired seeds {} landed by the float pilot only, {} by the "
+                   "fixed-point one only; one-sided exact sign test p, fails below the limit",
+                   land["fixed_clean"]["landed"].get<std::int64_t>(),
+                   land["fixed_clean"]["flights"].get<std::int64_t>(),
+                   land["float_clean"]["landed"].get<std::int64_t>(),
+                   land["float_clean"]["flights"].get<std::int64_t>(), paired, float_only,
+                   fixed_only),
+       p_lower, cr.success_test_alpha, p_lower >= cr.success_test_alpha});
   const double agree_clean = steps["clean"]["detector_agreement"].get<double>();
   rep.criteria.push_back({"detector_agreement_clean",
                           "monitor_step and the float detector decide alike on clean steps",
@@ -178,6 +203,12 @@ VerifyReport make_report(const ReportContext& ctx, const std::vector<EpisodeResu
               {"passed", rep.passed()},
               {"criteria", crit},
               {"landing", land},
+              {"success_test",
+               {{"paired_seeds", paired},
+                {"float_only", float_only},
+                {"fixed_only", fixed_only},
+                {"p", p_lower},
+                {"alpha", cr.success_test_alpha}}},
               {"steps", steps},
               {"flights", flights}};
 

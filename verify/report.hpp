@@ -17,6 +17,9 @@ struct Criteria {
   double detector_agreement_min = 0.995;  // fraction of steps, clean and attacked each
   double thrust_error_max_n = 0;          // N, any axis, any step: the generator's bound
   double thrust_error_mean_n = 0;         // N, mean over axes and steps
+  // fixed_success_not_lower fails when the paired sign test says the
+  // fixed-point pilot lands less often than the float one at this level.
+  double success_test_alpha = 0.05;
 };
 
 struct CriterionResult {

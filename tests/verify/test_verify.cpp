@@ -141,11 +141,47 @@ TEST(Report, EachFailedCriterionIsNamed) {
       flight(3, Pilot::kFixed, true, false, 4, 100, 99)};  // 99.5 % on attacked steps: passes
   const VerifyReport rep = make_report(ctx, rs, criteria());
   EXPECT_FALSE(rep.passed());
+  // One seed landed by the float pilot only is no evidence (p = 0.5).
   EXPECT_EQ(rep.failures(),
-            (std::vector<std::string>{"fixed_success_not_lower", "detector_agreement_clean",
-                                      "thrust_error_max"}));
-  EXPECT_NE(rep.markdown.find("**FAIL**: failed `fixed_success_not_lower`"), std::string::npos);
+            (std::vector<std::string>{"detector_agreement_clean", "thrust_error_max"}));
+  EXPECT_NE(rep.markdown.find("**FAIL**: failed `detector_agreement_clean`"), std::string::npos);
   EXPECT_FALSE(rep.json["passed"].get<bool>());
+}
+
+// The success criterion pairs the pilots by seed and fails only when the
+// one-sided sign test on the discordant seeds falls below alpha: 5 of 5
+// discordant seeds against the fixed-point pilot give p = 1/32.
+TEST(Report, SuccessCriterionIsAPairedSignTest) {
+  const auto run = [](int against_fixed, int against_float, int both) {
+    std::vector<EpisodeResult> rs;
+    std::int64_t k = 0;
+    auto add = [&](bool float_landed, bool fixed_landed) {
+      for (const auto& [pilot, landed] :
+           {std::pair{Pilot::kFloat, float_landed}, std::pair{Pilot::kFixed, fixed_landed}}) {
+        EpisodeResult r = flight(k, pilot, false, landed, 8, 100, 100);
+        r.seed = static_cast<std::uint64_t>(1000 + k / 2);
+        rs.push_back(r);
+        ++k;
+      }
+    };
+    for (int i = 0; i < against_fixed; ++i) add(true, false);
+    for (int i = 0; i < against_float; ++i) add(false, true);
+    for (int i = 0; i < both; ++i) add(true, true);
+    return make_report(ReportContext{}, rs, criteria());
+  };
+  const VerifyReport five = run(5, 0, 3);
+  EXPECT_EQ(five.failures(), std::vector<std::string>{"fixed_success_not_lower"});
+  EXPECT_DOUBLE_EQ(five.json["success_test"]["p"].get<double>(), 1.0 / 32);
+  EXPECT_EQ(five.json["success_test"]["paired_seeds"].get<int>(), 8);
+  EXPECT_EQ(five.json["success_test"]["float_only"].get<int>(), 5);
+  // 4 of 4 is p = 1/16: not below 0.05.
+  EXPECT_TRUE(run(4, 0, 3).passed());
+  // Discordant seeds both ways: 6 against, 2 for, p = (1 + 8 + 28) / 256.
+  const VerifyReport mixed = run(6, 2, 0);
+  EXPECT_DOUBLE_EQ(mixed.json["success_test"]["p"].get<double>(), 37.0 / 256);
+  EXPECT_TRUE(mixed.passed());
+  EXPECT_TRUE(run(0, 5, 0).passed());
+  EXPECT_DOUBLE_EQ(run(0, 0, 4).json["success_test"]["p"].get<double>(), 1.0);
 }
 
 TEST(EpisodeResult, JsonRoundTripIsExact) {
