@@ -237,16 +237,25 @@ void check_bands(const nn::Bundle& b) {
 }
 
 // Q16 weights summing to exactly 65536: the rounding residual goes to the largest.
+// Cumulative rounding: w_j = round(2^16 C_{j+1}) - round(2^16 C_j), C the
+// running sum of the weights. The weights sum to exactly 65536, none is
+// negative, and every partial sum is within half an LSB of the exact one,
+// so the rounding errors alternate instead of piling up on one sample (the
+// first rule rounded each weight and put the residual on the largest: 1000
+// equal weights became 66 each and -398 on sample 0, which moved SHAP values
+// by up to 0.05; docs/codegen.md).
 std::vector<std::int32_t> weights_q16(const nn::Background& bg) {
   std::vector<std::int32_t> w(static_cast<std::size_t>(bg.size()));
-  std::int64_t wsum = 0;
-  std::size_t wbig = 0;
+  double cum = 0.0;
+  std::int64_t prev = 0;
   for (std::size_t j = 0; j < bg.weights.size(); ++j) {
-    w[j] = static_cast<std::int32_t>(std::llround(bg.weights[j] * 65536.0));
-    wsum += w[j];
-    if (bg.weights[j] > bg.weights[wbig]) wbig = j;
+    cum += bg.weights[j];
+    const std::int64_t next = j + 1 == bg.weights.size()
+                                  ? 65536
+                                  : std::min<std::int64_t>(65536, std::llround(cum * 65536.0));
+    w[j] = static_cast<std::int32_t>(std::max<std::int64_t>(0, next - prev));
+    prev = std::max(prev, next);
   }
-  w[wbig] += static_cast<std::int32_t>(65536 - wsum);
   return w;
 }
 

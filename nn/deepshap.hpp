@@ -23,11 +23,11 @@ Background uniform_background(const Mat<double>& samples);
 // The grid a bundle's background features are stored on: multiples of
 // 2^-kBackgroundGridBits, so the flight code's int16 features (Q12, or finer
 // when they are smaller) hold them exactly and float and fixed-point DeepSHAP
-// explain against the same background. It matters because DeepLIFT's rescale
-// multiplier (L(z) - L(z0)) / (z - z0) changes as fast as 1 / |z - z0| where
-// z and z0 straddle a kink: rounding run v8's agent-3 background to Q12
-// (at most 1.2e-4 per feature) moved float SHAP values by up to 0.043 and
-// P(attack) by up to 0.06 (docs/codegen.md, "The background on the grid").
+// explain against the same background. DeepLIFT's rescale multiplier
+// (L(z) - L(z0)) / (z - z0) is as steep as 1 / |z - z0| where z and z0
+// straddle a kink: rounding run v8's backgrounds to Q12 (at most 1.2e-4 per
+// feature) moved its float SHAP values by up to 1.3e-4 (docs/codegen.md,
+// "The background weights, and the background on the grid").
 inline constexpr int kBackgroundGridBits = 12;
 // `samples` rounded half up to that grid.
 Mat<double> on_background_grid(const Mat<double>& samples);

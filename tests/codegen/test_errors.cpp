@@ -78,6 +78,29 @@ TEST(Errors, DefaultSizeRandomBundleWithinStatedBounds) {
   }
 }
 
+// 1000 equal weights are 65.536 LSB each: cumulative rounding makes them 65
+// or 66, none negative, summing to 65536, every partial sum within half an
+// LSB of the exact one (the rule before put -398 on sample 0).
+TEST(Errors, BackgroundWeightsRoundCumulatively) {
+  nn::ArchSpec arch;
+  const nn::Bundle b = nn::make_random_bundle(arch, 4, 1, 1000);
+  const Calibration cal = synthetic_calibration(arch.image_px, 2, 7);
+  QuantiseOptions opt;
+  opt.shap_frames = 1;
+  const Quantised qz = quantise(b, cal.frames, opt);
+  const std::vector<std::int32_t>& w = qz.q.agents.at(0).bg_weights_q16;
+  ASSERT_EQ(w.size(), 1000U);
+  std::int64_t sum = 0;
+  for (std::size_t j = 0; j < w.size(); ++j) {
+    EXPECT_TRUE(w[j] == 65 || w[j] == 66) << "sample " << j << ": " << w[j];
+    sum += w[j];
+    EXPECT_LE(std::abs(static_cast<double>(sum) - 65536.0 * static_cast<double>(j + 1) / 1000.0),
+              0.5 + 1e-9)
+        << "after sample " << j;
+  }
+  EXPECT_EQ(sum, 65536);
+}
+
 // The committed fixture predates the grid: its backgrounds round, by at
 // most half an LSB of the features format, and the report says so.
 TEST(Errors, OffGridBackgroundIsReported) {
