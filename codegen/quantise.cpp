@@ -236,7 +236,6 @@ void check_bands(const nn::Bundle& b) {
   }
 }
 
-// Q16 weights summing to exactly 65536: the rounding residual goes to the largest.
 // Cumulative rounding: w_j = round(2^16 C_{j+1}) - round(2^16 C_j), C the
 // running sum of the weights. The weights sum to exactly 65536, none is
 // negative, and every partial sum is within half an LSB of the exact one,
