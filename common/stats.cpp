@@ -27,10 +27,10 @@ nlohmann::json to_json(const Summary& s) {
 double sign_test_p(int first_only, int second_only) {
   const int n = first_only + second_only;
   // Sum of C(n, k) / 2^n for k >= first_only, in logs so large n stays finite.
+  const double log_total = std::lgamma(n + 1.0) - n * std::log(2.0);
   double p = 0.0;
   for (int k = std::max(0, first_only); k <= n; ++k)
-    p += std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) -
-                  n * std::log(2.0));
+    p += std::exp(log_total - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0));
   return std::min(1.0, p);
 }
 

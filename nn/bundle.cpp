@@ -451,7 +451,7 @@ Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
     typename Actor<float>::Pass p;
     actors[k].forward(ft, fp, p);
     b.agents[k].background_file = background_file_name(b.agents[k].index);
-    b.agents[k].background = uniform_background(on_background_grid(p.features.cast<double>()));
+    b.agents[k].background = uniform_background(p.features.cast<double>());
   }
   b.action_scaling = {4000.0, 13258.0};
   b.training.command = "random initialisation (make_random_bundle), seed " + std::to_string(seed);

@@ -7,7 +7,7 @@ namespace jezero::nn {
 
 Background uniform_background(const Mat<double>& samples) {
   Background bg;
-  bg.features = samples;
+  bg.features = on_background_grid(samples);
   bg.weights.assign(static_cast<std::size_t>(samples.cols()),
                     1.0 / static_cast<double>(samples.cols()));
   return bg;

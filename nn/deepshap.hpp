@@ -17,7 +17,9 @@ struct Background {
   int size() const { return static_cast<int>(features.cols()); }
 };
 
-// Equal weights over samples (the paper's form).
+// Equal weights over samples (the paper's form), the samples on the grid
+// below (on_background_grid): every background the project builds from
+// flown or random features is one the flight code holds exactly.
 Background uniform_background(const Mat<double>& samples);
 
 // The grid a bundle's background features are stored on: multiples of

@@ -145,8 +145,8 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
     a.file = "agent" + std::to_string(k) + ".onnx";
     a.graph =
         nn::agent_graph(actors[static_cast<std::size_t>(k - 1)], arch, "agent" + std::to_string(k));
-    a.background = nn::uniform_background(
-        nn::on_background_grid(ev.background_features.at(static_cast<std::size_t>(k - 1))));
+    a.background =
+        nn::uniform_background(ev.background_features.at(static_cast<std::size_t>(k - 1)));
     b.agents.push_back(std::move(a));
   }
   nn::Rng drng(sc.train.seed ^ 0xD37EC7ULL);

@@ -128,12 +128,12 @@ VerifyReport make_report(const ReportContext& ctx, const std::vector<EpisodeResu
   // of its descents turns rounding-sized action differences into different
   // touchdowns, so single seeds disagree both ways (docs/verify.md). "Not
   // lower" is therefore a paired test on the seeds where exactly one landed.
-  std::map<std::uint64_t, std::pair<int, int>>
-      pairs;  // seed -> (float landed, fixed landed), -1 none
+  // seed -> (float landed, fixed landed); -1 until that pilot has flown it
+  std::map<std::uint64_t, std::pair<int, int>> pairs;
   for (const EpisodeResult& r : results) {
     if (r.attack.active()) continue;
-    auto [it, fresh] = pairs.try_emplace(r.seed, -1, -1);
-    (r.pilot == Pilot::kFloat ? it->second.first : it->second.second) = r.landed ? 1 : 0;
+    auto& p = pairs.try_emplace(r.seed, -1, -1).first->second;
+    (r.pilot == Pilot::kFloat ? p.first : p.second) = r.landed ? 1 : 0;
   }
   int float_only = 0, fixed_only = 0, paired = 0;
   for (const auto& [seed, p] : pairs) {
