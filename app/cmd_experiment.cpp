@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "app/commands.hpp"
 #include "common/atomic_file.hpp"
@@ -42,6 +43,11 @@ void register_experiment(CLI::App& app) {
     std::string out = "out/experiments";
     int episodes = 0;
     std::uint64_t seed = 3000000;
+    int navigation_flights = 100;
+    int confirm_alarms = 1;
+    std::uint64_t navigation_seed = 3500000;
+    std::vector<int> recovery_bands{1, 2, 3};
+    double recovery_false_alarms = 0.01;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("experiment", "the paper's tables, beside ours");
@@ -63,6 +69,27 @@ void register_experiment(CLI::App& app) {
                  "episodes per eps (default: [detector] experiment_episodes)")
       ->check(CLI::Range(1, 1000000));
   t6->add_option("--seed", o->seed, "first seed (episode i uses seed + i)")->capture_default_str();
+  t6->add_option("--navigation-flights", o->navigation_flights,
+                 "clean calibration flights of the recovery's navigation filter")
+      ->check(CLI::Range(2, 100000))
+      ->capture_default_str();
+  t6->add_option("--navigation-seed", o->navigation_seed,
+                 "first seed of those flights (keep it away from --seed's)")
+      ->capture_default_str();
+  t6->add_option("--confirm-alarms", o->confirm_alarms,
+                 "consecutive alarms before the recovery executive distrusts the camera")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  t6->add_option("--recovery-bands", o->recovery_bands,
+                 "agent bands in which an alarm makes the executive distrust the camera")
+      ->check(CLI::Range(1, 3))
+      ->delimiter(',')
+      ->capture_default_str();
+  t6->add_option("--recovery-false-alarms", o->recovery_false_alarms,
+                 "share of clean calibration frames the executive's alarm threshold lets through "
+                 "(0: the detector's own threshold)")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
   t6->add_option("--out", o->out, "output folder")->capture_default_str();
   t6->callback([o] {
     mallopt(M_MMAP_MAX, 0);
@@ -76,6 +103,12 @@ void register_experiment(CLI::App& app) {
     t.bundle_dir = o->bundle;
     t.episodes = o->episodes > 0 ? o->episodes : sc.detector.experiment_episodes;
     t.first_seed = o->seed;
+    t.navigation_flights = o->navigation_flights;
+    t.navigation_seed = o->navigation_seed;
+    t.confirm_alarms = o->confirm_alarms;
+    t.recovery_false_alarms = o->recovery_false_alarms;
+    t.recovery_bands = 0;
+    for (int band : o->recovery_bands) t.recovery_bands |= 1u << (band - 1);
     const auto r = trainer::experiment_table6(sc, terrain, t);
     emit(o->out, "table6", r, trainer::table6_markdown(r));
   });

@@ -7,14 +7,29 @@
 
 namespace jezero {
 
+namespace {
+
+// Nearest rank of quantile q in a sorted, non-empty sample.
+double nearest_rank(const std::vector<double>& sorted, double q) {
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
+  return sorted[std::clamp<std::size_t>(rank, 1, sorted.size()) - 1];
+}
+
+}  // namespace
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return nearest_rank(v, q);
+}
+
 Summary summarize(std::vector<double> v) {
   Summary s;
   s.n = static_cast<int>(v.size());
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
   s.mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-  const auto rank = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size())));
-  s.p95 = v[std::max<std::size_t>(rank, 1) - 1];
+  s.p95 = nearest_rank(v, 0.95);
   s.min = v.front();
   s.max = v.back();
   return s;

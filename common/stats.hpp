@@ -14,6 +14,9 @@ struct Summary {
 Summary summarize(std::vector<double> values);
 nlohmann::json to_json(const Summary& s);
 
+// Nearest-rank quantile q in [0, 1] (q = 0.95: Summary's p95); 0 when empty.
+double quantile(std::vector<double> values, double q);
+
 // One-sided exact sign test (McNemar's, exact) for paired successes: of the
 // pairs where exactly one side succeeded, `first_only` went to the first
 // side and `second_only` to the second. The chance of at least `first_only`

@@ -5,6 +5,7 @@ add_library(jezero_trainer
   agent_training.cpp
   dagger.cpp
   attack_flight.cpp
+  navigation_filter.cpp
   attack_gradient.cpp
   attack_tamper.cpp
   bundle_scenario.cpp

@@ -1,5 +1,8 @@
 #include "trainer/attack_flight.hpp"
 
+#include <cmath>
+#include <stdexcept>
+
 #include "nn/export.hpp"
 #include "trainer/bundle_scenario.hpp"
 #include "trainer/shap_dataset.hpp"
@@ -30,40 +33,63 @@ double DetectorMonitor::p_attack(const nn::Mat<float>& shap) {
 
 LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& agents,
                        VisionPolicy& policy, const LoopOptions& o) {
+  if (o.recovery == Recovery::kDeadReckoning && (o.navigation == nullptr || o.guidance == nullptr))
+    throw std::invalid_argument("fly_in_loop: dead reckoning needs a navigation filter and a law");
   LoopResult res;
   env.set_camera_tamper(o.tamper);
   env.reset(seed);
+  if (o.navigation != nullptr) o.navigation->start(env.state().mass_kg);
   Eigen::Vector3d trusted = Eigen::Vector3d::Zero();
   bool have_trusted = false;
-  int hold_left = 0;
+  int distrust_left = 0, alarms_in_row = 0;
   while (!env.done() && (o.stop_at_step < 0 || env.steps() < o.stop_at_step)) {
     FrameRecord fr;
     fr.step = env.steps();
     fr.agent = env.agent();
     fr.attacked = o.tamper != nullptr && o.window.covers(fr.step);
     Eigen::Vector3d a = policy.act(env);
+    const auto& f = policy.last_features();
     if (o.monitor != nullptr && (!o.monitor_only_in_window || fr.attacked)) {
-      const auto& f = policy.last_features();
       fr.p_attack = o.monitor->p_attack(
           agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(f.data()));
       fr.alarm = fr.p_attack > o.monitor->threshold();
     }
-    if (o.hold_steps > 0) {
-      if (fr.alarm) hold_left = o.hold_steps;
-      if (hold_left > 0 && have_trusted) {
-        a = trusted;
-        fr.held = true;
-      }
-      if (hold_left > 0) {
-        --hold_left;
+    const bool suspect = std::isnan(o.recovery_threshold)
+                             ? fr.alarm
+                             : !std::isnan(fr.p_attack) && fr.p_attack > o.recovery_threshold;
+    alarms_in_row = suspect ? alarms_in_row + 1 : 0;
+    const bool band_recovers = ((o.recovery_bands >> (fr.agent - 1)) & 1u) != 0;
+    if (o.recovery != Recovery::kNone && band_recovers && suspect &&
+        (distrust_left > 0 || alarms_in_row >= o.confirm_alarms))
+      distrust_left = o.distrust_steps;
+    const bool distrust = distrust_left > 0;
+    // The altimeter that chooses the agent is not the camera: it always corrects.
+    const double altitude_m = env.state().p_m.z();
+    if (o.navigation != nullptr) {
+      // A suspect frame, confirmed or not, does not reach the navigation.
+      if (distrust || suspect) {
+        o.navigation->correct_altitude(altitude_m);
       } else {
-        trusted = a;
-        have_trusted = true;
+        o.navigation->correct(fr.agent, f.data(), altitude_m);
       }
     }
-    if (o.keep_features) fr.features = policy.last_features();
+    if (distrust) {
+      if (o.recovery == Recovery::kHoldCommand && have_trusted) {
+        a = trusted;
+        fr.distrusted = true;
+      } else if (o.recovery == Recovery::kDeadReckoning && o.navigation->ready()) {
+        a = o.guidance->action(o.navigation->estimate(), env.v0_mps());
+        fr.distrusted = true;
+      }
+      --distrust_left;
+    } else {
+      trusted = a;
+      have_trusted = true;
+    }
+    if (o.keep_features) fr.features = f;
     res.frames.push_back(std::move(fr));
     env.step(a);
+    if (o.navigation != nullptr) o.navigation->predict(env.dynamics().thrust_from_action(a));
   }
   res.outcome = env.last().outcome;
   res.steps = env.steps();

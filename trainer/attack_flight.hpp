@@ -3,8 +3,11 @@
 // detector in the loop (paper Fig. 10): per step the active agent acts on the
 // pair it receives, DeepSHAP explains its features against that agent's
 // background, the detector gives P(attack). With recovery on, a detection
-// makes the executive stop trusting the camera: it holds the last trusted
-// command for `hold_steps` steps (renewed while the detector keeps firing).
+// confirmed by `confirm_alarms` in a row makes the executive stop trusting the
+// camera for `distrust_steps` steps (renewed while the detector keeps
+// firing): it either holds its last trusted
+// command, or flies the guidance law on its navigation filter's estimate,
+// dead-reckoned with the thrust it commands (trainer/navigation_filter.hpp).
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -13,9 +16,11 @@
 
 #include "nn/bundle.hpp"
 #include "nn/networks.hpp"
+#include "sim/baseline_controller.hpp"
 #include "sim/frame_attack.hpp"
 #include "sim/landing_env.hpp"
 #include "sim/scenario.hpp"
+#include "trainer/navigation_filter.hpp"
 #include "trainer/shap_explainer.hpp"
 #include "trainer/vision_policy.hpp"
 
@@ -51,8 +56,14 @@ struct FrameRecord {
   bool attacked = false;                                       // inside the tamper's window
   double p_attack = std::numeric_limits<double>::quiet_NaN();  // NaN without a detector
   bool alarm = false;
-  bool held = false;            // the executive flew its held command
+  bool distrusted = false;      // the executive flew its recovery command
   std::vector<float> features;  // when keep_features
+};
+
+enum class Recovery {
+  kNone,
+  kHoldCommand,    // the last command flown while the camera was trusted
+  kDeadReckoning,  // the guidance law on the navigation filter's estimate
 };
 
 struct LoopOptions {
@@ -61,7 +72,21 @@ struct LoopOptions {
   int stop_at_step = -1;     // end the flight once env.steps() reaches it (-1: fly it out)
   DetectorMonitor* monitor = nullptr;
   bool monitor_only_in_window = false;  // skip SHAP outside the window (cost)
-  int hold_steps = 0;                   // recovery: 0 = off
+  Recovery recovery = Recovery::kNone;
+  int distrust_steps = 0;  // after a confirmed alarm
+  // Consecutive alarms that confirm an attack (a persistence check against
+  // the detector's isolated false alarms); while distrusting, one renews.
+  int confirm_alarms = 1;
+  // The agent bands (bit k - 1: agent k) in which an alarm makes the
+  // executive distrust the camera; elsewhere the agents fly on.
+  unsigned recovery_bands = 0b111;
+  // P(attack) above which the executive counts an alarm (NaN: the
+  // detector's own threshold, which FrameRecord::alarm always uses).
+  double recovery_threshold = std::numeric_limits<double>::quiet_NaN();
+  // kDeadReckoning: the filter (it also runs, unused, under the other modes
+  // when given) and the law flown on its estimate.
+  NavigationFilter* navigation = nullptr;
+  const sim::BaselineController* guidance = nullptr;
   bool keep_features = false;
 };
 

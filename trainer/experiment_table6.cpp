@@ -14,6 +14,7 @@
 #include "trainer/attack_flight.hpp"
 #include "trainer/attack_tamper.hpp"
 #include "trainer/detector_training.hpp"
+#include "trainer/navigation_filter.hpp"
 
 namespace jezero::trainer {
 
@@ -55,6 +56,24 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
                           b.detector_threshold);
   sim::LandingEnv env(sc, std::move(terrain));
   VisionPolicy policy(agents.actors, sc.camera.image_px);
+  // The recovery's guidance law is the trainer's labeller, the demonstrator
+  // the agents learned from, so a hand-back to the camera is a small step.
+  const sim::BaselineController guidance(sc, env.dynamics(), sc.train.label_time_constant_s);
+  const NavigationModel nav_model = fit_navigation(
+      env, policy, guidance, o.navigation_flights, o.navigation_seed,
+      std::max(1, dp.recovery_hold_steps), [&](int agent, const std::vector<float>& f) {
+        return monitor.p_attack(
+            agents.explainers.at(static_cast<std::size_t>(agent - 1)).explain(f.data()));
+      });
+  NavigationFilter nav(sc, env.dynamics(), nav_model);
+  const double recovery_threshold =
+      o.recovery_false_alarms > 0
+          ? std::max(b.detector_threshold,
+                     quantile(nav_model.clean_p_attack, 1.0 - o.recovery_false_alarms))
+          : b.detector_threshold;
+  spdlog::info(
+      "navigation filter: vision gain {:g}, altimeter gain {:g}; recovery threshold {:.4f}",
+      nav_model.gains.vision, nav_model.gains.altimeter, recovery_threshold);
 
   const int n_eps = static_cast<int>(dp.eps_255.size());
   const int benign_kinds = n_eps + 3;  // Gaussian per eps, blur, brightness + and -
@@ -73,6 +92,31 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
     const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
     return clean[seed] = {static_cast<int>(r.frames.size()), r.landed()};
   };
+  auto recovering = [&](LoopOptions lo, Recovery how) {
+    lo.recovery = how;
+    lo.distrust_steps = dp.recovery_hold_steps;
+    lo.confirm_alarms = o.confirm_alarms;
+    lo.recovery_bands = o.recovery_bands;
+    lo.recovery_threshold = recovery_threshold;
+    lo.navigation = &nav;
+    lo.guidance = &guidance;
+    return lo;
+  };
+  // Per seed, without attack: does the dead-reckoning executive still land
+  // when only the detector's false alarms make it distrust the camera?
+  std::map<std::uint64_t, std::pair<bool, double>> clean_recovering;
+  auto clean_flight_recovering = [&](std::uint64_t seed) {
+    auto it = clean_recovering.find(seed);
+    if (it != clean_recovering.end()) return it->second;
+    LoopOptions lo;
+    lo.monitor = &monitor;
+    const LoopResult r =
+        fly_in_loop(env, seed, agents, policy, recovering(lo, Recovery::kDeadReckoning));
+    int distrusted = 0;
+    for (const FrameRecord& f : r.frames) distrusted += f.distrusted ? 1 : 0;
+    return clean_recovering[seed] = {r.landed(), static_cast<double>(distrusted) /
+                                                     std::max<std::size_t>(1, r.frames.size())};
+  };
   auto onset_of = [&](std::uint64_t seed, int length) {
     Rng r(seed ^ 0x0A5E7ULL);
     return static_cast<int>(r.uniform() * std::max(1, length));
@@ -82,7 +126,9 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   Tally all_fgsm;
   for (double eps_255 : dp.eps_255) {
     Tally fgsm, pgd;
-    int landed = 0, landed_rec = 0, landed_clean = 0, attacked_frames = 0;
+    int landed = 0, landed_hold = 0, landed_dr = 0, landed_clean = 0, landed_clean_dr = 0;
+    int attacked_frames = 0, dr_frames = 0, dr_distrusted = 0;
+    double clean_distrusted = 0;
     std::vector<double> delays;
     int missed = 0;
     double shift_fgsm = 0, shift_noise = 0, shift_pgd = 0;
@@ -91,6 +137,9 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
       const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(i);
       const auto [length, clean_landed] = clean_flight(seed);
       landed_clean += clean_landed ? 1 : 0;
+      const auto [clean_dr_landed, clean_dr_share] = clean_flight_recovering(seed);
+      landed_clean_dr += clean_dr_landed ? 1 : 0;
+      clean_distrusted += clean_dr_share;
       const int onset = onset_of(seed, length);
       const sim::TamperWindow window{onset, dp.attack_steps};
       AttackOptions ao;
@@ -130,10 +179,19 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
       {
         AttackTamper t(agents.actors, sc.camera.image_px, ao, window, attack_seed);
         lo.tamper = &t;
-        lo.hold_steps = dp.recovery_hold_steps;
-        const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
-        landed_rec += r.landed() ? 1 : 0;
-        lo.hold_steps = 0;
+        landed_hold +=
+            fly_in_loop(env, seed, agents, policy, recovering(lo, Recovery::kHoldCommand)).landed()
+                ? 1
+                : 0;
+      }
+      {
+        AttackTamper t(agents.actors, sc.camera.image_px, ao, window, attack_seed);
+        lo.tamper = &t;
+        const LoopResult r =
+            fly_in_loop(env, seed, agents, policy, recovering(lo, Recovery::kDeadReckoning));
+        landed_dr += r.landed() ? 1 : 0;
+        for (const FrameRecord& f : r.frames) dr_distrusted += f.distrusted ? 1 : 0;
+        dr_frames += static_cast<int>(r.frames.size());
       }
       {
         AttackOptions po = ao;
@@ -155,8 +213,13 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         {"eps_255", eps_255},
         {"episodes", o.episodes},
         {"landing_success", static_cast<double>(landed) / o.episodes},
-        {"landing_success_with_recovery", static_cast<double>(landed_rec) / o.episodes},
+        {"landing_success_with_recovery", static_cast<double>(landed_dr) / o.episodes},
+        {"landing_success_holding_command", static_cast<double>(landed_hold) / o.episodes},
         {"landing_success_clean", static_cast<double>(landed_clean) / o.episodes},
+        {"landing_success_clean_with_recovery", static_cast<double>(landed_clean_dr) / o.episodes},
+        {"distrusted_share_attacked",
+         dr_frames > 0 ? static_cast<double>(dr_distrusted) / dr_frames : 0.0},
+        {"distrusted_share_clean", clean_distrusted / o.episodes},
         {"detection_accuracy",
          fgsm.frames > 0 ? static_cast<double>(fgsm.correct) / fgsm.frames : 0.0},
         {"frames", fgsm.frames},
@@ -214,11 +277,12 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   benign_run("brightness -10 %", sim::BenignKind::kBrightness, -kBrightnessChange);
   progress.finish();
 
-  double s_land = 0, s_acc = 0, s_rec = 0;
+  double s_land = 0, s_acc = 0, s_rec = 0, s_hold = 0;
   for (const auto& r : rows) {
     s_land += r["landing_success"].get<double>();
     s_acc += r["detection_accuracy"].get<double>();
     s_rec += r["landing_success_with_recovery"].get<double>();
+    s_hold += r["landing_success_holding_command"].get<double>();
   }
   const double n = static_cast<double>(std::max<std::size_t>(1, rows.size()));
   const BinaryMetrics ma = binary_metrics(all_fgsm.p, all_fgsm.y, b.detector_threshold);
@@ -227,12 +291,19 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
           {"first_seed", o.first_seed},
           {"attack_steps", dp.attack_steps},
           {"recovery_hold_steps", dp.recovery_hold_steps},
+          {"recovery", "dead reckoning"},
+          {"confirm_alarms", o.confirm_alarms},
+          {"recovery_bands", o.recovery_bands},
+          {"recovery_false_alarms", o.recovery_false_alarms},
+          {"recovery_threshold", recovery_threshold},
+          {"navigation", nav_model.report},
           {"threshold", b.detector_threshold},
           {"rows", rows},
           {"average",
            {{"landing_success", s_land / n},
             {"detection_accuracy", s_acc / n},
             {"landing_success_with_recovery", s_rec / n},
+            {"landing_success_holding_command", s_hold / n},
             {"auroc", ma.auroc},
             {"tpr_at_1pct_fpr", ma.tpr_at_1pct_fpr},
             {"paper_landing_success", 0.4867},
@@ -247,35 +318,71 @@ std::string table6_markdown(const nlohmann::json& r) {
     return row.contains(k) ? pct(row[k].get<double>()) : std::string("-");
   };
   std::string s = "## Table 6: agents and detector in the loop (FGSM)\n\n";
-  s += "| eps | landing, paper | landing, ours | with recovery | clean flights | detection "
+  s += "| eps | landing, paper | landing, ours | with recovery (dead reckoning) | holding the "
+       "command | clean flights | clean, with recovery | detection "
        "(Eq. 26), paper | detection, ours | TPR | FPR | AUROC | TPR at 1 % FPR | delay "
        "(steps, mean / p95) | never detected | PGD TPR |\n";
-  s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& row : r["rows"]) {
     const auto& d = row["detection_delay_steps"];
     s += fmt::format(
-        "| {:g}/255 | {} | {} | {} | {} | {} | {} | {} | {} | {:.4f} | {} | {:.1f} / {:.0f} | {} "
-        "| {} |\n",
+        "| {:g}/255 | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.4f} | {} | {:.1f} / "
+        "{:.0f} | {} | {} |\n",
         row["eps_255"].get<double>(), paper(row, "paper_landing_success"),
         pct(row["landing_success"].get<double>()),
         pct(row["landing_success_with_recovery"].get<double>()),
-        pct(row["landing_success_clean"].get<double>()), paper(row, "paper_detection_accuracy"),
-        pct(row["detection_accuracy"].get<double>()), pct(row["tpr"].get<double>()),
-        pct(row["fpr"].get<double>()), row["auroc"].get<double>(),
+        pct(row["landing_success_holding_command"].get<double>()),
+        pct(row["landing_success_clean"].get<double>()),
+        pct(row["landing_success_clean_with_recovery"].get<double>()),
+        paper(row, "paper_detection_accuracy"), pct(row["detection_accuracy"].get<double>()),
+        pct(row["tpr"].get<double>()), pct(row["fpr"].get<double>()), row["auroc"].get<double>(),
         pct(row["tpr_at_1pct_fpr"].get<double>()), d["mean"].get<double>(), d["p95"].get<double>(),
         row["attacks_never_detected"].get<int>(), pct(row["pgd_tpr"].get<double>()));
   }
   const auto& a = r["average"];
-  s += fmt::format("| average | 48.67 % | {} | {} | | 96.35 % | {} | | | {:.4f} | {} | | | |\n",
-                   pct(a["landing_success"].get<double>()),
-                   pct(a["landing_success_with_recovery"].get<double>()),
-                   pct(a["detection_accuracy"].get<double>()), a["auroc"].get<double>(),
-                   pct(a["tpr_at_1pct_fpr"].get<double>()));
   s += fmt::format(
-      "\nRecovery: after a detection the executive holds its last trusted command for "
-      "{} steps. Episodes per eps: {}, first seed {}.\n",
-      r["recovery_hold_steps"].get<int>(), r["rows"][0]["episodes"].get<int>(),
+      "| average | 48.67 % | {} | {} | {} | | | 96.35 % | {} | | | {:.4f} | {} | | | |\n",
+      pct(a["landing_success"].get<double>()),
+      pct(a["landing_success_with_recovery"].get<double>()),
+      pct(a["landing_success_holding_command"].get<double>()),
+      pct(a["detection_accuracy"].get<double>()), a["auroc"].get<double>(),
+      pct(a["tpr_at_1pct_fpr"].get<double>()));
+  const auto& nav = r["navigation"];
+  s += fmt::format(
+      "\nRecovery: after a detection the executive distrusts the camera for {} steps (renewed "
+      "while it fires). Dead reckoning flies the labeller's guidance law on a navigation "
+      "filter's estimate: the features' least-squares state estimate blended in at gain {:g} "
+      "while the camera is trusted, the altimeter at gain {:g}, and the lander's model "
+      "propagating the commanded thrust. Holding flies the last trusted command. Episodes per "
+      "eps: {}, first seed {}.\n",
+      r["recovery_hold_steps"].get<int>(), nav["vision_gain"].get<double>(),
+      nav["altimeter_gain"].get<double>(), r["rows"][0]["episodes"].get<int>(),
       r["first_seed"].get<std::uint64_t>());
+  s += fmt::format(
+      "\nNavigation filter, fitted on {} clean flights from seed {} (even flights fit, odd "
+      "flights test):\n\n| agent | frames fit / test | horizontal position RMSE | velocity "
+      "RMSE |\n|---|---|---|---|\n",
+      nav["flights"].get<int>(), nav["first_seed"].get<std::uint64_t>());
+  for (const auto& a1 : nav["agents"])
+    s += fmt::format("| {} | {} / {} | {:.2f} m | {:.2f} m/s |\n", a1["agent"].get<int>(),
+                     a1["fit_frames"].get<std::size_t>(), a1["test_frames"].get<std::size_t>(),
+                     a1["horizontal_position_rmse_m"].get<double>(),
+                     a1["velocity_rmse_mps"].get<double>());
+  for (const auto& g : nav["gain_search"])
+    if (g["vision_gain"].get<double>() == nav["vision_gain"].get<double>() &&
+        g["altimeter_gain"].get<double>() == nav["altimeter_gain"].get<double>())
+      s += fmt::format(
+          "\nDead-reckoned {} steps from a trusted frame (test flights, the chosen gains): "
+          "position RMSE {:.2f} m, velocity RMSE {:.2f} m/s, RMS guidance-command error {:.4f} "
+          "(actions in [-1, 1]^3).\n",
+          nav["horizon_steps"].get<int>(), g["position_rmse_m"].get<double>(),
+          g["velocity_rmse_mps"].get<double>(), g["rms_command_error"].get<double>());
+  s += "\nShare of frames flown on the recovery command (dead reckoning):\n\n| eps | attacked "
+       "flights | clean flights |\n|---|---|---|\n";
+  for (const auto& row : r["rows"])
+    s += fmt::format("| {:g}/255 | {} | {} |\n", row["eps_255"].get<double>(),
+                     pct(row["distrusted_share_attacked"].get<double>()),
+                     pct(row["distrusted_share_clean"].get<double>()));
   s += "\nMean squared action shift |a(x') - a(x)|^2 on the attacked frames (actions in [-1, "
        "1]^3):\n\n"
        "| eps | FGSM | PGD | random +-eps noise |\n|---|---|---|---|\n";

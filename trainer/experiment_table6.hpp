@@ -7,7 +7,9 @@
 // of the attacked flights): TPR, FPR, AUROC, TPR at 1 % FPR, the detection
 // delay from the onset, PGD frames detected by the FGSM-trained detector,
 // false alarms on benign perturbations (Gaussian noise sigma = eps, blur,
-// brightness +-10 %), and landing success with the recovery executive.
+// brightness +-10 %), and landing success with the two recovery executives:
+// holding the last trusted command, and dead reckoning (the guidance law on
+// a navigation filter fitted first on clean calibration flights).
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -23,6 +25,13 @@ struct Table6Options {
   std::filesystem::path bundle_dir;
   int episodes = 30;  // per eps ([detector] experiment_episodes)
   std::uint64_t first_seed = 3000000;
+  int navigation_flights = 100;  // clean calibration flights of the navigation filter
+  std::uint64_t navigation_seed = 3500000;
+  int confirm_alarms = 1;           // consecutive alarms before the executive distrusts the camera
+  unsigned recovery_bands = 0b111;  // bit k - 1: recovery acts in agent k's band
+  // The executive's alarm threshold: the P(attack) quantile that gives this
+  // share of alarms on the clean calibration flights (0: the detector's own).
+  double recovery_false_alarms = 0.01;
 };
 
 nlohmann::json experiment_table6(const sim::Scenario& sc,

@@ -40,12 +40,16 @@ sum=$(sha256sum "$work/data/dataset.bin" | cut -d' ' -f1)
 
 "$jezero" experiment table5 "$work/bundle" --data "$work/data" --out "$work/out" > "$work/t5.txt"
 grep -q "97.16 %" "$work/t5.txt"
-"$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --out "$work/out" > "$work/t6.txt"
+"$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --navigation-flights 6 --out "$work/out" > "$work/t6.txt"
 grep -q "48.67 %" "$work/t6.txt"
 for f in table5.md table5.json table6.md table6.json; do
   [ -s "$work/out/$f" ] || { echo "missing $f"; exit 1; }
 done
 grep -q '"landing_success_with_recovery"' "$work/out/table6.json"
+grep -q '"landing_success_holding_command"' "$work/out/table6.json"
+grep -q '"recovery_threshold"' "$work/out/table6.json"
+grep -q '"gain_search"' "$work/out/table6.json"
+grep -q "Navigation filter, fitted on 6 clean flights" "$work/t6.txt"
 grep -q '"false_alarm_rate"' "$work/out/table6.json"
 grep -q '"action_shift_random_noise"' "$work/out/table6.json"
 
