@@ -113,12 +113,13 @@ std::int64_t layer_arrays(std::string& s, const std::string& prefix, const QLaye
   const bool conv = l.kind == QLayer::Kind::Conv;
   s += fmt::format(
       "// {}: {} {}x{}{}, w Q{}, acc {} Q{}{} (|acc| <= {:.0f}, partial sums in [{}, {}]), out "
-      "Q{}, {}\n",
+      "Q{}{}, {}\n",
       l.name, conv ? "conv3x3" : "dense", l.out, l.in,
       conv ? fmt::format(" on {}x{}", l.px, l.px) : "", l.w_frac, acc_type(l.acc64), l.acc_frac(),
       acc_blocks(l.acc64, l.block, conv ? "channels" : "inputs") +
           (l.split ? ", weights split 8 + 8 bits" : ""),
-      l.acc_bound, l.acc_lo, l.acc_hi, l.out_frac, qact_name(l.act));
+      l.acc_bound, l.acc_lo, l.acc_hi, l.out_frac,
+      l.out_bits == target::kWideBits ? " wide (int24 in int32)" : "", qact_name(l.act));
   s += array("int16_t", prefix + "W", l.w);
   s += array(acc_type(l.acc64), prefix + "B", l.b, l.acc64);
   return static_cast<std::int64_t>(l.w.size() * 2 + l.b.size() * (l.acc64 ? 8 : 4));
@@ -166,12 +167,18 @@ int trace_words(const QAgent& a) {
   return n;
 }
 
+bool is_wide(const QLayer& l) { return l.out_bits == target::kWideBits; }
+
+// The int32 trace: the head's wide pre-activations, and before the head runs
+// the extractor's wide tensors (dead by then, so they share it).
 int wide_words(const QFlight& q) {
   int n = 0;
   for (const QAgent& a : q.agents) {
     int m = 0;
     for (const QLayer& l : a.head) m += l.out;
     n = std::max(n, m);
+    for (const QLayer& l : a.extractor)
+      if (is_wide(l)) n = std::max(n, l.out);
   }
   return n;
 }
@@ -183,7 +190,7 @@ std::vector<Buffer> gnc_buffers(const QFlight& q) {
       conv_words[l] = std::max(conv_words[l], a.conv[l].out * a.conv[l].px * a.conv[l].px);
     cat = std::max(cat, 2 * a.conv.back().out * a.conv.back().px * a.conv.back().px);
     for (std::size_t l = 0; l + 1 < a.extractor.size() && l < 2; ++l)
-      ext[l] = std::max(ext[l], a.extractor[l].out);
+      if (!is_wide(a.extractor[l])) ext[l] = std::max(ext[l], a.extractor[l].out);
     trace = std::max(trace, trace_words(a));
   }
   return {{"conv0_t", conv_words[0], 0, 1},
@@ -254,8 +261,8 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
   const std::string cat_off = fmt::format("arena + {}", g.offset.at("cat"));
   s += fmt::format(
       "void agent{}_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,\n"
-      "                     int16_t* features) {{\n",
-      k);
+      "                     int32_t* {}, int16_t* features) {{\n",
+      k, std::any_of(a.extractor.begin(), a.extractor.end(), is_wide) ? "wide" : "/* wide */");
   for (int f = 0; f < 2; ++f) {
     const std::string tag = f == 0 ? "t" : "p";
     std::string in = f == 0 ? "frame_t" : "frame_prev";
@@ -278,9 +285,12 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
     const QLayer& d = a.extractor[l];
     const bool last = l + 1 == a.extractor.size();
     const std::string outp =
-        last ? "features" : fmt::format("arena + {}", g.offset.at("ext" + std::to_string(l)));
-    s += fmt::format("  target::dense<{}, {}, {}>({}, {}Ext{}W, {}Ext{}B, {}, {}, {});\n", d.in,
-                     d.out, acc_args(d), in, P, l, P, l, d.shift(), act_of(d.act), outp);
+        last         ? "features"
+        : is_wide(d) ? std::string("wide")
+                     : fmt::format("arena + {}", g.offset.at("ext" + std::to_string(l)));
+    s += fmt::format("  target::{}<{}, {}, {}>({}, {}Ext{}W, {}Ext{}B, {}, {}, {});\n",
+                     is_wide(d) ? "dense_wide" : "dense", d.in, d.out, acc_args(d), in, P, l, P, l,
+                     d.shift(), act_of(d.act), outp);
     in = outp;
   }
   s += "}\n\n";
@@ -480,7 +490,7 @@ std::string internal_header(const QFlight& q) {
   for (const QAgent& a : q.agents)
     s += fmt::format(
         "void agent{0}_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,\n"
-        "                     int16_t* features);\n"
+        "                     int32_t* wide, int16_t* features);\n"
         "void agent{0}_head(const int16_t* features, int16_t* trace, int32_t* wide);\n"
         "void agent{0}_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t* acc,\n"
         "                 int16_t* shap);\n",
@@ -511,7 +521,8 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
       "// inside are placed by liveness (offsets in the generated calls).\n"
       "alignas(8) int16_t g_gnc_arena[{}];\n"
       "alignas(8) int16_t g_monitor_arena[{}];\n"
-      "// The head's wide pre-activations (DeepSHAP's rescale) and the SHAP accumulator.\n"
+      "// The head's wide pre-activations (DeepSHAP's rescale; before the head runs, the\n"
+      "// extractor's wide tensor) and the SHAP accumulator.\n"
       "int32_t g_gnc_wide[{}];\n"
       "int32_t g_monitor_wide[{}];\n"
       "int64_t g_shap_acc[{}];\n\n",
@@ -544,7 +555,7 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
     const auto tl = trace_layout(a);
     s += fmt::format(
         "    case {0}:\n"
-        "      agent{0}_extract(frame_t, frame_prev, g_gnc_arena, features_out);\n"
+        "      agent{0}_extract(frame_t, frame_prev, g_gnc_arena, g_gnc_wide, features_out);\n"
         "      agent{0}_head(features_out, trace, g_gnc_wide);\n"
         "      action_offset = {1};\n"
         "      break;\n",

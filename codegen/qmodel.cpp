@@ -21,7 +21,7 @@ const char* qact_name(QAct a) {
 }
 
 double TensorInfo::format_max() const {
-  return std::ldexp(word_bits == 32 ? 2147483647.0 : 32767.0, -frac);
+  return std::ldexp(std::ldexp(1.0, word_bits - 1) - 1.0, -frac);
 }
 
 double TensorInfo::headroom_bits() const {

@@ -15,9 +15,10 @@ const char* qact_name(QAct a);
 // What the report says about one int16 tensor.
 struct TensorInfo {
   std::string name;
-  int size = 0;                  // values
-  int frac = 0;                  // Q(frac): real = q * 2^-frac
-  int word_bits = 16;            // int16, or int32 for the wide pre-activations
+  int size = 0;  // values
+  int frac = 0;  // Q(frac): real = q * 2^-frac
+  int word_bits =
+      16;  // int16, 24 for a wide tensor (int32 storage), 32 for the wide pre-activations
   double calib_max = 0.0;        // max |float value| over the calibration data
   double interval_max = 0.0;     // max |value| proved by interval arithmetic from the input bounds
   std::int64_t saturated = 0;    // integer values that saturated on the calibration data
@@ -37,6 +38,9 @@ struct QLayer {
   int in = 0, out = 0;  // dense: widths; conv: channels
   int px = 0;           // conv: square input/output size in px
   int in_frac = 0, w_frac = 0, out_frac = 0;
+  // 16, or target::kWideBits: the output is a wide tensor (int24 in int32,
+  // 8 more fraction bits than int16 over the same range; docs/integer-spec.md).
+  int out_bits = 16;
   bool acc64 = false;      // int64 accumulator (the range analysis demands it)
   double acc_bound = 0.0;  // proved max |accumulator| (+ rounding), in LSBs
   // Sign-aware proof (exact integers, from the input tensor's [lo, hi] in

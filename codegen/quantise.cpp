@@ -206,14 +206,20 @@ double prove(QLayer& l, double xmax_q, double in_max_real, const std::vector<dou
     const auto act = l.act == QAct::LeakyRelu ? target::Act::LeakyRelu
                      : l.act == QAct::Relu    ? target::Act::Relu
                                               : target::Act::None;
+    const auto output = [&](std::int64_t acc) -> std::int64_t {
+      return l.out_bits == target::kWideBits ? target::requant_act24(act, acc, l.shift())
+                                             : target::requant_act(act, acc, l.shift());
+    };
     *out = table ? Range{-32768, 32767}
-                 : Range{std::min<std::int64_t>(0, target::requant_act(act, l.acc_lo, l.shift())),
-                         std::max<std::int64_t>(0, target::requant_act(act, l.acc_hi, l.shift()))};
+                 : Range{std::min<std::int64_t>(0, output(l.acc_lo)),
+                         std::max<std::int64_t>(0, output(l.acc_hi))};
   }
   return real;
 }
 
-double format_max(int frac) { return std::ldexp(32767.0, -frac); }
+double format_max(int frac, int bits = 16) {
+  return std::ldexp(std::ldexp(1.0, bits - 1) - 1.0, -frac);
+}
 
 TensorInfo info(const std::string& name, int size, int frac, double calib, double interval) {
   TensorInfo t;
@@ -356,11 +362,21 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       const FDense& d = fa.extractor[l];
       QLayer ql = make_layer(QLayer::Kind::Dense, "extractor" + std::to_string(l), d.in, d.out, 0,
                              d.w, d.b, d.act, in_frac, ext_max[l]);
+      if (l == 0 && fa.extractor.size() > 1) {
+        // Wide: the int16 rounding of this tensor (the coarsest, Q5.10 on the
+        // shipped bundle) was the largest single cause of the thrust error
+        // (docs/codegen.md, "The wide extractor tensor"); its consumer has
+        // few MACs, so its int64 products cost little.
+        ql.out_bits = target::kWideBits;
+        ql.out_frac =
+            std::min(frac_for(ext_max[l], -16, 24) + target::kWideBits - 16, ql.acc_frac());
+      }
       const double interval = prove(ql, xmax_q, in_real, d.w, d.b, range, &range);
       a.tensors.push_back(info(ql.name, d.out, ql.out_frac, ext_max[l], interval));
-      in_real = std::min(interval, format_max(ql.out_frac));
+      a.tensors.back().word_bits = ql.out_bits;
+      in_real = std::min(interval, format_max(ql.out_frac, ql.out_bits));
       in_frac = ql.out_frac;
-      xmax_q = std::min(32768.0, std::ceil(std::ldexp(in_real, in_frac)));
+      xmax_q = std::min(std::ldexp(1.0, ql.out_bits - 1), std::ceil(std::ldexp(in_real, in_frac)));
       a.extractor.push_back(std::move(ql));
     }
     a.tensors.back().name = "features";

@@ -18,11 +18,43 @@ std::int64_t floor_div(std::int64_t n, std::int64_t d) {
 
 // The spec's layer output: the activation applied to the exact accumulator,
 // one rounding, then the saturation.
-std::int16_t output(QAct a, std::int64_t acc, int s, SatCount* sat, const std::string& name) {
+std::int64_t activate(QAct a, std::int64_t acc, int s) {
   std::int64_t v = round_shift(acc, s);
   if (acc < 0 && a == QAct::LeakyRelu) v = round_shift(acc * 167772, s + 24);
   if (acc < 0 && a == QAct::Relu) v = 0;
-  return saturate(v, sat, name);
+  return v;
+}
+
+std::int16_t output(QAct a, std::int64_t acc, int s, SatCount* sat, const std::string& name) {
+  return saturate(activate(a, acc, s), sat, name);
+}
+
+// A wide tensor's saturation: 24 bits (the spec's "Wide tensors").
+std::int64_t saturate_wide(std::int64_t v, SatCount* sat, const std::string& name) {
+  const std::int64_t lim = std::int64_t{1} << 23;
+  const std::int64_t c = std::clamp<std::int64_t>(v, -lim, lim - 1);
+  if (sat) {
+    auto& e = sat->by_tensor[name];
+    e.first += c != v ? 1 : 0;
+    e.second += 1;
+  }
+  return c;
+}
+
+// One extractor layer over int16 or wide inputs; the outputs at the layer's
+// width (int16 or wide), held in int64.
+std::vector<std::int64_t> extractor_layer(const QLayer& l, const std::vector<std::int64_t>& x,
+                                          SatCount* sat) {
+  std::vector<std::int64_t> y(static_cast<std::size_t>(l.out));
+  for (int o = 0; o < l.out; ++o) {
+    std::int64_t acc = l.b[static_cast<std::size_t>(o)];
+    for (int i = 0; i < l.in; ++i)
+      acc += l.w[static_cast<std::size_t>(o * l.in + i)] * x[static_cast<std::size_t>(i)];
+    const std::int64_t v = activate(l.act, acc, l.shift());
+    y[static_cast<std::size_t>(o)] =
+        l.out_bits == 24 ? saturate_wide(v, sat, l.name) : saturate(v, sat, l.name);
+  }
+  return y;
 }
 
 // One layer; y is the stored output (the table input for tanh / sigmoid),
@@ -144,9 +176,10 @@ void agent(const QFlight& q, const QAgent& a, const std::uint8_t* frame_t,
   Vec16 cat = convs(a, frame_t, sat);
   const Vec16 prev = convs(a, frame_prev, sat);
   cat.insert(cat.end(), prev.begin(), prev.end());
-  Vec16 pre, post = cat;
-  for (const QLayer& l : a.extractor) layer(q, l, widen(post), pre, post, nullptr, 0, sat);
-  std::copy(post.begin(), post.end(), features);
+  std::vector<std::int64_t> x = widen(cat);
+  for (const QLayer& l : a.extractor) x = extractor_layer(l, x, sat);
+  // The features are int16 (the last extractor layer is never wide).
+  for (std::size_t i = 0; i < x.size(); ++i) features[i] = static_cast<std::int16_t>(x[i]);
   const HeadTrace h = head(q, a, features, sat);
   std::copy(h.post.back().begin(), h.post.back().end(), actions);
 }

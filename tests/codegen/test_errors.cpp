@@ -131,6 +131,33 @@ TEST(Errors, AccumulatorsProved) {
       }
 }
 
+// The first extractor layer's output is the one wide tensor: 8 more
+// fraction bits than its int16 format over the same real range; the
+// features (the API, DeepSHAP's input) stay int16. Its consumer's int32 x
+// int16 products are proved like any other, and the wide values on the
+// calibration frames do not saturate.
+TEST(Errors, FirstExtractorOutputIsWide) {
+  const QFlight& q = testing::tiny().quantised.q;
+  for (const QAgent& a : q.agents) {
+    const QLayer& e0 = a.extractor.front();
+    EXPECT_EQ(e0.out_bits, target::kWideBits) << "agent " << a.index;
+    for (std::size_t l = 1; l < a.extractor.size(); ++l)
+      EXPECT_EQ(a.extractor[l].out_bits, 16) << a.extractor[l].name;
+    for (const QLayer& l : a.head) EXPECT_EQ(l.out_bits, 16) << l.name;
+    EXPECT_EQ(a.extractor[1].in_frac, e0.out_frac);
+    const auto t = std::find_if(a.tensors.begin(), a.tensors.end(),
+                                [&](const TensorInfo& i) { return i.name == e0.name; });
+    ASSERT_NE(t, a.tensors.end());
+    EXPECT_EQ(t->word_bits, 24);
+    EXPECT_EQ(t->saturated, 0) << "agent " << a.index;
+    EXPECT_GT(t->samples, 0);
+    // The same real range as an int16 format 8 bits coarser would have.
+    EXPECT_NEAR(t->format_max(), std::ldexp(32767.0, -(e0.out_frac - 8)), 1e-3 * t->format_max());
+  }
+  EXPECT_NE(testing::tiny().emitted.files.at("jezero_agent1.cpp").find("target::dense_wide<"),
+            std::string::npos);
+}
+
 // Every int32 block the generator chose holds its partial sums: recomputed
 // here from the weights and the input range the layer sees (conv0: bytes;
 // the others: the previous layer's output range, its accumulator range
@@ -179,8 +206,12 @@ TEST(Errors, Int32BlocksProved) {
       const auto act = l->act == QAct::LeakyRelu ? target::Act::LeakyRelu
                        : l->act == QAct::Relu    ? target::Act::Relu
                                                  : target::Act::None;
-      lo = std::min<std::int64_t>(0, target::requant_act(act, l->acc_lo, l->shift()));
-      hi = std::max<std::int64_t>(0, target::requant_act(act, l->acc_hi, l->shift()));
+      const auto out = [&](std::int64_t acc) -> std::int64_t {
+        return l->out_bits == target::kWideBits ? target::requant_act24(act, acc, l->shift())
+                                                : target::requant_act(act, acc, l->shift());
+      };
+      lo = std::min<std::int64_t>(0, out(l->acc_lo));
+      hi = std::max<std::int64_t>(0, out(l->acc_hi));
     }
   }
   EXPECT_GT(blocked, 0);  // the fixture has layers that need int64 with int32 blocks

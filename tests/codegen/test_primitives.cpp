@@ -189,6 +189,34 @@ TEST(Primitives, DenseByHand) {
   EXPECT_EQ(y[1], 55);
 }
 
+// The wide tensor (integer spec, "Wide tensors"): 24 bits in int32, the same
+// activation and rounding as int16, saturation at +-2^23; read back by a
+// dense layer whose int32 x int16 products take int64.
+TEST(Primitives, WideTensorByHand) {
+  EXPECT_EQ(t::requant_act24(t::Act::None, 40000LL << 3, 3), 40000);  // past int16, kept
+  EXPECT_EQ(t::requant_act24(t::Act::None, 5, 1), 3);                 // 2.5 rounds up
+  EXPECT_EQ(t::requant_act24(t::Act::None, -5, 1), -2);               // -2.5 rounds up
+  EXPECT_EQ(t::requant_act24(t::Act::LeakyRelu, -40LL << 20, 5), -13107);
+  EXPECT_EQ(t::requant_act24(t::Act::None, 1LL << 40, 0), (1 << 23) - 1);
+  EXPECT_EQ(t::requant_act24(t::Act::None, -(1LL << 40), 0), -(1 << 23));
+  for (std::int64_t acc : {-(1LL << 30), -12345LL, -1LL, 0LL, 1LL, 777LL, 1LL << 35})
+    for (int s : {0, 1, 7, 12})
+      for (t::Act a : {t::Act::None, t::Act::LeakyRelu, t::Act::Relu}) {
+        const std::int64_t wide = t::requant_act24(a, acc, s);
+        EXPECT_EQ(t::requant_act(a, acc, s), t::sat16(wide)) << acc << " " << s;
+      }
+  // [3 -2] [4000000 -8388608]' + 7 = 12000000 + 16777216 + 7 = 28777223 -> round(/ 2^4) = 1798576
+  const std::int32_t x[2] = {4000000, -8388608};
+  const std::int16_t w[2] = {3, -2};
+  const std::int64_t b[1] = {7};
+  std::int32_t yw[1];
+  t::dense_wide<2, 1, std::int64_t>(x, w, b, 4, t::Act::None, yw);
+  EXPECT_EQ(yw[0], 1798576);
+  std::int16_t y[1];
+  t::dense<2, 1, std::int64_t>(x, w, b, 12, t::Act::None, y);  // 7025.7 -> 7026
+  EXPECT_EQ(y[0], 7026);
+}
+
 // Naive int64 3x3 conv (zero padding 1, CHW), the definition the fast
 // kernels must match.
 template <int Cin, int Cout, int H, int W>

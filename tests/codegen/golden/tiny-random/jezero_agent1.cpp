@@ -3,7 +3,7 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 3, "Regenerate: generated for target ABI 3");
+static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {
@@ -39,7 +39,7 @@ const int16_t kA1Conv2W[36] = {
 const int64_t kA1Conv2B[2] = {
     -1044348864LL, 81837776LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q39 in int32 blocks of 472 inputs, weights split 8 + 8 bits (|acc| <= 851514309422, partial sums in [-477863606738, 459287065738]), out Q20, leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q39 in int32 blocks of 472 inputs, weights split 8 + 8 bits (|acc| <= 851514048302, partial sums in [-477863606738, 459287065738]), out Q28 wide (int24 in int32), leaky_relu
 const int16_t kA1Ext0W[18432] = {
     3790, 6655, 14477, 16767, -9197, -20789, -8436, -9087, -17640, -19095, 6288, -7269,
     -6766, -14146, -3592, -12847, 10371, -10369, 11638, -6646, -1905, 9577, 9885, 14296,
@@ -1581,7 +1581,7 @@ const int16_t kA1Ext0W[18432] = {
 const int64_t kA1Ext0B[8] = {
     -1196700672LL, -952828736LL, -1720447744LL, 9281811456LL, -334236576LL, -5001823232LL, -4184117760LL, -9199125504LL,
 };
-// extractor1: dense 8x8, w Q16, acc int64_t Q36 in int32 blocks of 4 inputs (|acc| <= 20672908870, partial sums in [-20320066362, 17775648297]), out Q17, leaky_relu
+// extractor1: dense 8x8, w Q16, acc int64_t Q44 per product (|acc| <= 5292283061830, partial sums in [-5201949730029, 4550577129776]), out Q17, leaky_relu
 const int16_t kA1Ext1W[64] = {
     7575, 13546, -7951, 383, 7794, 15288, 5312, 3255, -10610, 11569, 19513, 11258,
     5667, -2588, -9441, 6789, -3226, 8382, -11957, 16935, 11126, -21916, -5403, -18673,
@@ -1591,7 +1591,7 @@ const int16_t kA1Ext1W[64] = {
     870, 17489, -1380, 20132,
 };
 const int64_t kA1Ext1B[8] = {
-    -2427139840LL, 15773793280LL, -7748608512LL, -160811776LL, -18309425152LL, 1188621696LL, -14357455872LL, -3778821376LL,
+    -621347799040LL, 4038091079680LL, -1983643779072LL, -41167814656LL, -4687212838912LL, 304287154176LL, -3675508703232LL, -967378272256LL,
 };
 // extractor2: dense 16x8, w Q16, acc int64_t Q33 in int32 blocks of 2 inputs (|acc| <= 6236272305, partial sums in [-5795075273, 4116271763]), out Q16, none
 const int16_t kA1Ext2W[128] = {
@@ -1750,16 +1750,16 @@ const int16_t kA1BgPost3[48] = {
 }  // namespace
 
 void agent1_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
-                     int16_t* features) {
+                     int32_t* wide, int16_t* features) {
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_t, kA1Conv0W, kA1Conv0B, 10, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA1Conv1W, kA1Conv1B, 16, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA1Conv2W, kA1Conv2B, 14, Act::LeakyRelu, arena + 2304 + 0);
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA1Conv0W, kA1Conv0B, 10, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA1Conv1W, kA1Conv1B, 16, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA1Conv2W, kA1Conv2B, 14, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense<2304, 8, int64_t, 472, true>(arena + 2304, kA1Ext0W, kA1Ext0B, 19, Act::LeakyRelu, arena + 0);
-  target::dense<8, 8, int64_t, 4>(arena + 0, kA1Ext1W, kA1Ext1B, 19, Act::LeakyRelu, arena + 8);
-  target::dense<8, 16, int64_t, 2>(arena + 8, kA1Ext2W, kA1Ext2B, 17, Act::None, features);
+  target::dense_wide<2304, 8, int64_t, 472, true>(arena + 2304, kA1Ext0W, kA1Ext0B, 11, Act::LeakyRelu, wide);
+  target::dense<8, 8, int64_t>(wide, kA1Ext1W, kA1Ext1B, 27, Act::LeakyRelu, arena + 0);
+  target::dense<8, 16, int64_t, 2>(arena + 0, kA1Ext2W, kA1Ext2B, 17, Act::None, features);
 }
 
 void agent1_head(const int16_t* features, int16_t* trace, int32_t* wide) {

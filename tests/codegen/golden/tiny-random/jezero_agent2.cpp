@@ -3,7 +3,7 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 3, "Regenerate: generated for target ABI 3");
+static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {
@@ -39,7 +39,7 @@ const int16_t kA2Conv2W[36] = {
 const int64_t kA2Conv2B[2] = {
     1664115328LL, -710785728LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 488 inputs, weights split 8 + 8 bits (|acc| <= 830288440563, partial sums in [-437343923673, 425488883727]), out Q17, leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 488 inputs, weights split 8 + 8 bits (|acc| <= 830288179443, partial sums in [-437343923673, 425488883727]), out Q25 wide (int24 in int32), leaky_relu
 const int16_t kA2Ext0W[18432] = {
     5998, -5840, -19824, -16366, -3637, -19559, 7970, -2231, 16792, -16627, -1723, 9876,
     20104, -18127, -1051, -1039, -6832, 9662, 18995, -65, -19035, -12654, 12553, -12021,
@@ -1581,7 +1581,7 @@ const int16_t kA2Ext0W[18432] = {
 const int64_t kA2Ext0B[8] = {
     -1229886464LL, -1298968832LL, -215509328LL, 1147995264LL, -796067328LL, -488025472LL, 1254341760LL, -270659744LL,
 };
-// extractor1: dense 8x8, w Q16, acc int64_t Q33 in int32 blocks of 4 inputs (|acc| <= 6024596337, partial sums in [-5164241794, 2882511350]), out Q17, leaky_relu
+// extractor1: dense 8x8, w Q16, acc int64_t Q41 per product (|acc| <= 1542325356657, partial sums in [-1322062582606, 737922444758]), out Q17, leaky_relu
 const int16_t kA2Ext1W[64] = {
     10389, -10798, -16914, 7016, -17625, -16723, -4335, -22405, -2919, -18338, -9217, -4578,
     -16399, 3389, -18434, -1534, 2053, -4304, -6589, -12747, 15509, -5214, -6008, -22570,
@@ -1591,7 +1591,7 @@ const int16_t kA2Ext1W[64] = {
     -18855, 20, -3427, 18894,
 };
 const int64_t kA2Ext1B[8] = {
-    -1832035200LL, -576209792LL, 1827959552LL, -1058950656LL, -539393280LL, -2337391360LL, -666524096LL, -1095723520LL,
+    -469001011200LL, -147509706752LL, 467957645312LL, -271091367936LL, -138084679680LL, -598372188160LL, -170630168576LL, -280505221120LL,
 };
 // extractor2: dense 16x8, w Q16, acc int64_t Q33 in int32 blocks of 4 inputs (|acc| <= 6799920989, partial sums in [-3865219675, 5479986186]), out Q16, none
 const int16_t kA2Ext2W[128] = {
@@ -1750,16 +1750,16 @@ const int16_t kA2BgPost3[48] = {
 }  // namespace
 
 void agent2_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
-                     int16_t* features) {
+                     int32_t* wide, int16_t* features) {
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_t, kA2Conv0W, kA2Conv0B, 10, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA2Conv1W, kA2Conv1B, 16, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA2Conv2W, kA2Conv2B, 17, Act::LeakyRelu, arena + 2304 + 0);
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA2Conv0W, kA2Conv0B, 10, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA2Conv1W, kA2Conv1B, 16, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA2Conv2W, kA2Conv2B, 17, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense<2304, 8, int64_t, 488, true>(arena + 2304, kA2Ext0W, kA2Ext0B, 19, Act::LeakyRelu, arena + 0);
-  target::dense<8, 8, int64_t, 4>(arena + 0, kA2Ext1W, kA2Ext1B, 16, Act::LeakyRelu, arena + 8);
-  target::dense<8, 16, int64_t, 4>(arena + 8, kA2Ext2W, kA2Ext2B, 17, Act::None, features);
+  target::dense_wide<2304, 8, int64_t, 488, true>(arena + 2304, kA2Ext0W, kA2Ext0B, 11, Act::LeakyRelu, wide);
+  target::dense<8, 8, int64_t>(wide, kA2Ext1W, kA2Ext1B, 24, Act::LeakyRelu, arena + 0);
+  target::dense<8, 16, int64_t, 4>(arena + 0, kA2Ext2W, kA2Ext2B, 17, Act::None, features);
 }
 
 void agent2_head(const int16_t* features, int16_t* trace, int32_t* wide) {

@@ -3,7 +3,7 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 3, "Regenerate: generated for target ABI 3");
+static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {
@@ -39,7 +39,7 @@ const int16_t kA3Conv2W[36] = {
 const int64_t kA3Conv2B[2] = {
     -3819150336LL, 3646126592LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 480 inputs, weights split 8 + 8 bits (|acc| <= 835730701725, partial sums in [-423281460592, 449588193449]), out Q17, leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 480 inputs, weights split 8 + 8 bits (|acc| <= 835730440605, partial sums in [-423281460592, 449588193449]), out Q25 wide (int24 in int32), leaky_relu
 const int16_t kA3Ext0W[18432] = {
     634, -15224, 21296, 15076, 14616, 16532, 18675, 6924, 8700, 7451, -15495, 10712,
     -982, 21783, 20690, -6475, -19919, 147, -20730, -10065, -21517, 20745, -3377, 20558,
@@ -1581,7 +1581,7 @@ const int16_t kA3Ext0W[18432] = {
 const int64_t kA3Ext0B[8] = {
     1193161088LL, 396916640LL, 528334208LL, -496465664LL, 230019104LL, -274096736LL, 914210432LL, -1029546112LL,
 };
-// extractor1: dense 8x8, w Q16, acc int64_t Q33 in int32 blocks of 4 inputs (|acc| <= 5863588119, partial sums in [-2873238237, 4270911929]), out Q16, leaky_relu
+// extractor1: dense 8x8, w Q16, acc int64_t Q41 per product (|acc| <= 1501104468759, partial sums in [-735569464752, 1093380957281]), out Q16, leaky_relu
 const int16_t kA3Ext1W[64] = {
     20513, -7969, 13744, -1296, -9780, -670, 21490, -1298, -3211, -2776, 20375, 2802,
     -14917, -4021, 1844, -3946, 6622, -2739, 19331, 16877, 14037, -958, -23083, 20714,
@@ -1591,9 +1591,9 @@ const int16_t kA3Ext1W[64] = {
     -11045, 22921, -10648, 9240,
 };
 const int64_t kA3Ext1B[8] = {
-    -1320473600LL, 1418240000LL, -99183280LL, 1152413312LL, 835173312LL, 2534100480LL, 2461067008LL, -746036736LL,
+    -338041241600LL, 363069440000LL, -25390919680LL, 295017807872LL, 213804367872LL, 648729722880LL, 630033154048LL, -190985404416LL,
 };
-// extractor2: dense 16x8, w Q16, acc int64_t Q32 in int32 blocks of 4 inputs (|acc| <= 5106632178, partial sums in [-2701126171, 2734866948]), out Q16, none
+// extractor2: dense 16x8, w Q16, acc int64_t Q32 in int32 blocks of 4 inputs (|acc| <= 5106632178, partial sums in [-2701164792, 2734914038]), out Q16, none
 const int16_t kA3Ext2W[128] = {
     -5443, 18773, -8702, -19120, -19999, 851, 2132, 17855, -10451, 20576, -19461, 9518,
     -2105, 20756, 6660, 4777, -11598, 1820, 9943, -17298, 20656, -9725, 22697, 17405,
@@ -1750,16 +1750,16 @@ const int16_t kA3BgPost3[48] = {
 }  // namespace
 
 void agent3_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
-                     int16_t* features) {
+                     int32_t* wide, int16_t* features) {
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_t, kA3Conv0W, kA3Conv0B, 11, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA3Conv1W, kA3Conv1B, 14, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA3Conv2W, kA3Conv2B, 18, Act::LeakyRelu, arena + 2304 + 0);
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA3Conv0W, kA3Conv0B, 11, Act::LeakyRelu, arena + 0);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA3Conv1W, kA3Conv1B, 14, Act::LeakyRelu, arena + 1152);
   target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA3Conv2W, kA3Conv2B, 18, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense<2304, 8, int64_t, 480, true>(arena + 2304, kA3Ext0W, kA3Ext0B, 19, Act::LeakyRelu, arena + 0);
-  target::dense<8, 8, int64_t, 4>(arena + 0, kA3Ext1W, kA3Ext1B, 17, Act::LeakyRelu, arena + 8);
-  target::dense<8, 16, int64_t, 4>(arena + 8, kA3Ext2W, kA3Ext2B, 16, Act::None, features);
+  target::dense_wide<2304, 8, int64_t, 480, true>(arena + 2304, kA3Ext0W, kA3Ext0B, 11, Act::LeakyRelu, wide);
+  target::dense<8, 8, int64_t>(wide, kA3Ext1W, kA3Ext1B, 25, Act::LeakyRelu, arena + 0);
+  target::dense<8, 16, int64_t, 4>(arena + 0, kA3Ext2W, kA3Ext2B, 16, Act::None, features);
 }
 
 void agent3_head(const int16_t* features, int16_t* trace, int32_t* wide) {
