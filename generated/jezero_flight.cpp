@@ -3,7 +3,7 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 3, "Regenerate: generated for target ABI 3");
+static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {
@@ -14,7 +14,8 @@ namespace {
 // inside are placed by liveness (offsets in the generated calls).
 alignas(8) int16_t g_gnc_arena[16128];
 alignas(8) int16_t g_monitor_arena[648];
-// The head's wide pre-activations (DeepSHAP's rescale) and the SHAP accumulator.
+// The head's wide pre-activations (DeepSHAP's rescale; before the head runs, the
+// extractor's wide tensor) and the SHAP accumulator.
 int32_t g_gnc_wide[195];
 int32_t g_monitor_wide[195];
 int64_t g_shap_acc[48];
@@ -38,17 +39,17 @@ int32_t gnc_step(const uint8_t frame_t[kFrameBytes], const uint8_t frame_prev[kF
   int action_offset = 0;
   switch (agent) {
     case 1:
-      agent1_extract(frame_t, frame_prev, g_gnc_arena, features_out);
+      agent1_extract(frame_t, frame_prev, g_gnc_arena, g_gnc_wide, features_out);
       agent1_head(features_out, trace, g_gnc_wide);
       action_offset = 195;
       break;
     case 2:
-      agent2_extract(frame_t, frame_prev, g_gnc_arena, features_out);
+      agent2_extract(frame_t, frame_prev, g_gnc_arena, g_gnc_wide, features_out);
       agent2_head(features_out, trace, g_gnc_wide);
       action_offset = 195;
       break;
     case 3:
-      agent3_extract(frame_t, frame_prev, g_gnc_arena, features_out);
+      agent3_extract(frame_t, frame_prev, g_gnc_arena, g_gnc_wide, features_out);
       agent3_head(features_out, trace, g_gnc_wide);
       action_offset = 195;
       break;

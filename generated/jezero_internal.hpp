@@ -7,7 +7,7 @@
 #include "jezero_flight.hpp"
 #include "target/fixed.hpp"
 
-static_assert(jezero::target::kAbiVersion == 3, "Regenerate: generated for target ABI 3");
+static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {
@@ -18,17 +18,17 @@ extern const int16_t kTanhTable[513];
 extern const int16_t kSigmoidTable[513];
 
 void agent1_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
-                     int16_t* features);
+                     int32_t* wide, int16_t* features);
 void agent1_head(const int16_t* features, int16_t* trace, int32_t* wide);
 void agent1_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t* acc,
                  int16_t* shap);
 void agent2_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
-                     int16_t* features);
+                     int32_t* wide, int16_t* features);
 void agent2_head(const int16_t* features, int16_t* trace, int32_t* wide);
 void agent2_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t* acc,
                  int16_t* shap);
 void agent3_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
-                     int16_t* features);
+                     int32_t* wide, int16_t* features);
 void agent3_head(const int16_t* features, int16_t* trace, int32_t* wide);
 void agent3_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t* acc,
                  int16_t* shap);
