@@ -78,6 +78,8 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
         a = trusted;
         fr.distrusted = true;
       } else if (o.recovery == Recovery::kDeadReckoning && o.navigation->ready()) {
+        // v0, the speed the powered descent began at, is the entry phase's
+        // hand-over, known before the camera is ever used.
         a = o.guidance->action(o.navigation->estimate(), env.v0_mps());
         fr.distrusted = true;
       }
