@@ -108,18 +108,23 @@ void replay(const Flight& f, const sim::Scenario& sc, const sim::Dynamics& model
 
 }  // namespace
 
-Eigen::Vector3d NavigationHead::position(const float* f, double scale_m) const {
+namespace {
+
+// Rows [row, row + 3) of w [f; 1].
+Eigen::Vector3d head_rows(const Eigen::MatrixXd& w, Eigen::Index row, const float* f) {
   const Eigen::Index n = w.cols() - 1;
-  Eigen::Vector3d p = w.block(0, n, 3, 1);
-  for (Eigen::Index i = 0; i < n; ++i) p += w.block(0, i, 3, 1) * static_cast<double>(f[i]);
-  return p * scale_m;
+  const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXf>(f, n).cast<double>();
+  return w.block(row, 0, 3, n) * x + w.block(row, n, 3, 1);
+}
+
+}  // namespace
+
+Eigen::Vector3d NavigationHead::position(const float* f, double scale_m) const {
+  return head_rows(w, 0, f) * scale_m;
 }
 
 Eigen::Vector3d NavigationHead::velocity(const float* f, double scale_mps) const {
-  const Eigen::Index n = w.cols() - 1;
-  Eigen::Vector3d v = w.block(3, n, 3, 1);
-  for (Eigen::Index i = 0; i < n; ++i) v += w.block(3, i, 3, 1) * static_cast<double>(f[i]);
-  return v * scale_mps;
+  return head_rows(w, 3, f) * scale_mps;
 }
 
 NavigationFilter::NavigationFilter(const sim::Scenario& sc, const sim::Dynamics& model,
