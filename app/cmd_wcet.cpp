@@ -36,7 +36,7 @@ struct WcetCmdOptions {
   double p_exceed = 1e-9;
   bool no_corunner = false, no_pair = false, no_realtime = false;
   std::vector<std::string> mcu = {"cortex-m4", "cortex-m7"};
-  int pair_period_us = 5000;
+  int pair_period_us = 0;
 };
 
 void run_wcet_cmd(const WcetCmdOptions& o) {
@@ -114,8 +114,10 @@ void register_wcet(CLI::App& app) {
   cmd->add_option("--mcu", o->mcu,
                   "Cortex-M images to build and count (cortex-m4, cortex-m7; none: --mcu '')")
       ->capture_default_str();
-  cmd->add_option("--pair-period-us", o->pair_period_us, "period of the both-rate-groups run")
-      ->check(CLI::Range(100, 1000000))
+  cmd->add_option("--pair-period-us", o->pair_period_us,
+                  "period of the both-rate-groups run (0: twice the longest single-task "
+                  "activation, at most the deadline)")
+      ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   cmd->add_flag("--no-corunner", o->no_corunner, "skip the stress-ng conditions");
   cmd->add_flag("--no-pair", o->no_pair, "skip the both-rate-groups run");

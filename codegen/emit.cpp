@@ -88,6 +88,8 @@ std::string acc_args(bool acc64, int block) {
 }
 
 std::string acc_args(const QLayer& l) {
+  if (l.kind == QLayer::Kind::Conv && l.split_block > 0)
+    return fmt::format("{}, {}, {}", acc_type(l.acc64), l.block, l.split_block);
   return acc_args(l.acc64, l.block) + (l.acc64 && l.block > 0 && l.split ? ", true" : "");
 }
 
@@ -117,7 +119,7 @@ std::int64_t layer_arrays(std::string& s, const std::string& prefix, const QLaye
       l.name, conv ? "conv3x3" : "dense", l.out, l.in,
       conv ? fmt::format(" on {}x{}", l.px, l.px) : "", l.w_frac, acc_type(l.acc64), l.acc_frac(),
       acc_blocks(l.acc64, l.block, conv ? "channels" : "inputs") +
-          (l.split ? ", weights split 8 + 8 bits" : ""),
+          (l.split ? ", weights split 8 + 8 bits" : "") + l.split_note(),
       l.acc_bound, l.acc_lo, l.acc_hi, l.out_frac,
       l.out_bits == target::kWideBits ? " wide (int24 in int32)" : "", qact_name(l.act));
   s += array("int16_t", prefix + "W", l.w);

@@ -1,6 +1,7 @@
 #include "codegen/qmodel.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace jezero::codegen {
 
@@ -31,6 +32,12 @@ double TensorInfo::headroom_bits() const {
 std::int64_t QLayer::macs() const {
   return kind == Kind::Conv ? static_cast<std::int64_t>(w.size()) * px * px
                             : static_cast<std::int64_t>(w.size());
+}
+
+std::string QLayer::split_note() const {
+  return split_block > 0 ? "; on vector targets int32 blocks of " + std::to_string(split_block) +
+                               " channels, weights split 8 + 8 bits"
+                         : "";
 }
 
 }  // namespace jezero::codegen

@@ -54,6 +54,10 @@ struct QLayer {
   // Dense with acc64: each block is summed as 2^8 sum x (w >> 8) + sum x (w & 255),
   // two int32 sums (target::dot_split), proved block by block.
   bool split = false;
+  // Conv with int64 per product (block 0): the block (channels) of the same
+  // split sums, proved as well, which target::conv3x3 uses on vector targets
+  // (target::kVectorInt32); 0 when not even one channel fits.
+  int split_block = 0;
   std::vector<std::int16_t> w;  // conv [out][in][3][3], dense [out][in]
   std::vector<std::int64_t> b;  // out, at Q(in_frac + w_frac)
   QAct act = QAct::None;
@@ -61,6 +65,8 @@ struct QLayer {
   int shift() const { return acc_frac() - out_frac; }
   int post_frac() const { return act == QAct::Tanh || act == QAct::Sigmoid ? 15 : out_frac; }
   std::int64_t macs() const;
+  // How the report and the array comments name split_block ("" when 0).
+  std::string split_note() const;
   std::int64_t params() const { return static_cast<std::int64_t>(w.size() + b.size()); }
 };
 

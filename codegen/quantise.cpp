@@ -107,15 +107,20 @@ int largest_block(int rows, int units, const std::vector<int>& candidates, F con
 constexpr int kMinPlainDenseBlock = 16;
 
 // Block candidates over n units: all of them, then (contiguous inputs, so
-// vectorisable lengths first) multiples of 8 down to 8, then 4, 2, 1; conv
-// blocks (input channels) take every count.
+// vectorisable lengths first) multiples of 32 down to 32 (a whole number of
+// AVX-512 int16 vectors, and of narrower ones: a block of 456 left a scalar
+// tail of 8 in every block and took 29 us where 448 took 18 us), the other
+// multiples of 8 down to 8, then 4, 2, 1; conv blocks (input channels) take
+// every count.
 std::vector<int> block_candidates(int n, bool every_count) {
   std::vector<int> c = {n};
   if (every_count) {
     for (int b = n - 1; b >= 1; --b) c.push_back(b);
     return c;
   }
-  for (int b = (n - 1) / 8 * 8; b >= 8; b -= 8) c.push_back(b);
+  for (int b = (n - 1) / 32 * 32; b >= 32; b -= 32) c.push_back(b);
+  for (int b = (n - 1) / 8 * 8; b >= 8; b -= 8)
+    if (b % 32 != 0) c.push_back(b);
   for (int b : {4, 2, 1})
     if (b < n) c.push_back(b);
   return c;
@@ -173,6 +178,7 @@ double prove(QLayer& l, double xmax_q, double in_max_real, const std::vector<dou
   l.acc64 = !fits_int32(l.acc_lo, l.acc_hi);
   l.block = 0;
   l.split = false;
+  l.split_block = 0;
   if (l.acc64) {
     const bool conv = l.kind == QLayer::Kind::Conv;
     const int unit = conv ? 9 : 1, units = per_out / unit;
@@ -185,15 +191,29 @@ double prove(QLayer& l, double xmax_q, double in_max_real, const std::vector<dou
       }
       return std::array{lo, hi};
     });
-    if (!conv && l.block < kMinPlainDenseBlock && units >= kMinPlainDenseBlock) {
-      // w = 2^8 (w >> 8) + (w & 255): the two sums' blocks.
+    // A dense layer whose plain blocks are short sums w = 2^8 (w >> 8) +
+    // (w & 255) as two int32 sums instead, blocks proved the same way; a conv
+    // layer where not even one input channel's nine taps fit int32 gets the
+    // split's block too, for the targets where it vectorises.
+    const bool try_split =
+        conv ? l.block == 0 : l.block < kMinPlainDenseBlock && units >= kMinPlainDenseBlock;
+    if (try_split) {
       const int split =
-          largest_block<2>(l.out, units, block_candidates(units, false), [&](int o, int u) {
-            const std::int64_t w = l.w[static_cast<std::size_t>(o * per_out + u)];
-            const std::int64_t wh = w >> 8, wl = w & 255;
-            return std::array{term_lo(wh, in), term_hi(wh, in), term_lo(wl, in), term_hi(wl, in)};
+          largest_block<2>(l.out, units, block_candidates(units, conv), [&](int o, int u) {
+            std::array<std::int64_t, 4> c{};
+            for (int t = 0; t < unit; ++t) {
+              const std::int64_t w = l.w[static_cast<std::size_t>(o * per_out + u * unit + t)];
+              const std::int64_t wh = w >> 8, wl = w & 255;
+              c[0] += term_lo(wh, in);
+              c[1] += term_hi(wh, in);
+              c[2] += term_lo(wl, in);
+              c[3] += term_hi(wl, in);
+            }
+            return c;
           });
-      if (split > l.block) {
+      if (conv) {
+        l.split_block = split;
+      } else if (split > l.block) {
         l.block = split;
         l.split = true;
       }

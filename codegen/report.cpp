@@ -115,12 +115,13 @@ void layer_table(std::string& s, const std::vector<QLayer>& ls) {
        "|---|---|---|---|---|---|---|---|---|\n";
   for (const QLayer& l : ls) {
     const bool conv = l.kind == QLayer::Kind::Conv;
-    s += fmt::format("| {} | {} | {} x {} | {} | Q{} | {} Q{} | {:.4g} | [{:.4g}, {:.4g}] | {} |\n",
-                     l.name, conv ? "conv3x3" : "dense", l.in, l.out, qact_name(l.act), l.w_frac,
-                     accumulation(l.acc64, l.block, conv ? "channels" : "inputs") +
-                         (l.acc64 && l.block > 0 && l.split ? ", weights split 8 + 8 bits" : ""),
-                     l.acc_frac(), l.acc_bound, static_cast<double>(l.acc_lo),
-                     static_cast<double>(l.acc_hi), l.shift());
+    s += fmt::format(
+        "| {} | {} | {} x {} | {} | Q{} | {} Q{}{} | {:.4g} | [{:.4g}, {:.4g}] | {} |\n", l.name,
+        conv ? "conv3x3" : "dense", l.in, l.out, qact_name(l.act), l.w_frac,
+        accumulation(l.acc64, l.block, conv ? "channels" : "inputs") +
+            (l.acc64 && l.block > 0 && l.split ? ", weights split 8 + 8 bits" : ""),
+        l.acc_frac(), l.split_note(), l.acc_bound, static_cast<double>(l.acc_lo),
+        static_cast<double>(l.acc_hi), l.shift());
   }
 }
 

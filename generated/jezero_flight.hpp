@@ -6,7 +6,7 @@
 
 #include "target/fixed.hpp"
 
-static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
+static_assert(jezero::target::kAbiVersion == 5, "Regenerate: generated for target ABI 5");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {

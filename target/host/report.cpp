@@ -149,13 +149,17 @@ std::string report_markdown(const nlohmann::json& r) {
   const auto& pair = r["host"]["pair"];
   if (!pair.is_null() && !pair.empty())
     md += fmt::format(
-        "Both rate groups at once (period {} us, monitor half a period after the GNC task): "
+        "Both rate groups at once (period {} us, monitor half a period after the GNC task{}): "
         "monitor "
         "judged {}, idle {}, skipped {} GNC cycles; GNC activations without last cycle's decision: "
         "{}.\n\n",
-        pair["period_us"].get<int>(), pair["monitor"]["judged"].get<int>(),
-        pair["monitor"]["idle"].get<int>(), pair["monitor"]["skipped"].get<int>(),
-        pair["stale_decisions"].get<int>());
+        pair["period_us"].get<int>(),
+        pair.value("period_auto", false)
+            ? "; the period is twice the longest single-task activation, so neither real-time "
+              "thread is busy more than half the time"
+            : "",
+        pair["monitor"]["judged"].get<int>(), pair["monitor"]["idle"].get<int>(),
+        pair["monitor"]["skipped"].get<int>(), pair["stale_decisions"].get<int>());
   if (!r["host"]["grants"].empty())
     md += "Cold activations: " + r["host"]["grants"][0]["flush"].get<std::string>() +
           ". Between activations the measuring thread sleeps as long as it was busy, so "

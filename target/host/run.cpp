@@ -1,9 +1,12 @@
 // The `jezero wcet` driver: build, run, analyse (docs/wcet.md).
 #include "target/host/run.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -204,6 +207,17 @@ fs::path build_host_harness(const WcetOptions& o, bool native) {
   return dir;
 }
 
+// The both-rate-groups period when none is given: twice the longest
+// activation the single-task runs observed, rounded up to the millisecond, at
+// least 1 ms and at most the deadline (WcetOptions::pair_period_us).
+int pair_period_us(const std::vector<TaskTiming>& timings, const WcetOptions& o) {
+  double longest_us = 0;
+  for (const auto& t : timings)
+    for (const double v : t.us) longest_us = std::max(longest_us, v);
+  const double ms = std::max(1.0, std::ceil(2 * longest_us / 1000.0));
+  return static_cast<int>(std::min(ms * 1000.0, o.deadline_us));
+}
+
 nlohmann::json run_wcet(const WcetOptions& o) {
   if (o.inputs.empty()) throw std::invalid_argument("no inputs to replay");
   const int frame_bytes = static_cast<int>(o.inputs.front().frame_t.size());
@@ -305,16 +319,28 @@ nlohmann::json run_wcet(const WcetOptions& o) {
   }
   nlohmann::json pair;
   if (o.pair) {
+    const int period_us = o.pair_period_us > 0 ? o.pair_period_us : pair_period_us(timings, o);
     const fs::path out = work / "pair_warm.json";
     auto args = common_args(out.string());
-    args.insert(args.end(), {"--task", "pair", "--cache", "warm", "--period-us",
-                             std::to_string(o.pair_period_us)});
+    args.insert(args.end(),
+                {"--task", "pair", "--cache", "warm", "--period-us", std::to_string(period_us)});
     run_checked(args, "timing run of both rate groups");
     const nlohmann::json run = read_json(out);
     note_grants(run, "pair");
-    pair = {{"period_us", o.pair_period_us},
+    pair = {{"period_us", period_us},
+            {"period_auto", o.pair_period_us <= 0},
             {"monitor", run["monitor"]},
             {"stale_decisions", run["threads"][0].value("stale_decisions", 0)}};
+    double longest_us = 0;
+    for (const char* task : {"gnc", "monitor"})
+      for (const double v : to_us(run[std::string(task) + "_ns"]))
+        longest_us = std::max(longest_us, v);
+    if (2 * longest_us > period_us)
+      warn(fmt::format(
+          "both rate groups: an activation took {:.0f} us, more than half the {} us period: a "
+          "SCHED_FIFO thread busy that long may exhaust the real-time budget and be stopped, "
+          "which the times then include",
+          longest_us, period_us));
     for (const char* task : {"gnc", "monitor"}) {
       const auto us = to_us(run[std::string(task) + "_ns"]);
       if (us.size() >= 8)

@@ -32,10 +32,15 @@ struct WcetOptions {
   double p_exceed = 1e-9;               // per activation
   double deadline_us = 200000;
   int core_gnc = 0, core_monitor = 1, priority = 80;
-  bool realtime = true;       // ask for SCHED_FIFO and mlockall
-  bool corunner = true;       // stress-ng conditions
-  bool pair = true;           // both rate groups at once
-  int pair_period_us = 5000;  // faster than the 200 ms control period, to gather samples
+  bool realtime = true;  // ask for SCHED_FIFO and mlockall
+  bool corunner = true;  // stress-ng conditions
+  bool pair = true;      // both rate groups at once
+  // Period of the both-rate-groups run: shorter than the 200 ms control
+  // period, to gather samples; 0 = twice the longest activation of the
+  // single-task runs (at most the deadline), so that neither SCHED_FIFO thread
+  // is busy more than half the time: a thread that never sleeps exhausts the
+  // kernel's real-time budget (950 ms a second) and is stopped for 50 ms.
+  int pair_period_us = 0;
   std::vector<McuTarget> mcu = {{"cortex-m4", "cortex-m4"}, {"cortex-m7", "cortex-m7"}};
   int build_jobs = 2;
 };

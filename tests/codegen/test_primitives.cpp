@@ -322,6 +322,51 @@ TEST(Primitives, ConvAccumulationsAgree) {
   }
 }
 
+// The split weights (2^8 sum x (w >> 8) + sum x (w & 255) in int32 blocks)
+// give the naive int64 result at full-range weights and inputs, where one
+// channel's nine taps already exceed int32: called through conv3x3_plan
+// directly, since conv3x3 takes them only on vector targets (kVectorInt32),
+// and through conv3x3, whichever path this build's target takes. Blocks of
+// 8 channels: 72 taps of |x (w >> 8)| <= 2^22 and of x (w & 255) < 2^23.
+TEST(Primitives, ConvSplitWeightsAgree) {
+  constexpr int Cin = 8, Cout = 4, H = 6, W = 24;
+  std::uint64_t state = 424242;
+  auto next = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<std::int64_t>(state >> 33);
+  };
+  std::vector<std::int16_t> x(Cin * H * W), w(Cout * Cin * 9);
+  std::vector<std::int64_t> b(Cout);
+  for (int trial = 0; trial < 40; ++trial) {
+    const bool extreme = trial < 8;
+    for (auto& v : w)
+      v = extreme ? static_cast<std::int16_t>(next() % 2 ? 32767 : -32768)
+                  : static_cast<std::int16_t>(next() % 65536 - 32768);
+    for (auto& v : x)
+      v = extreme ? static_cast<std::int16_t>(next() % 2 ? 32767 : -32768)
+                  : static_cast<std::int16_t>(next() % 65536 - 32768);
+    if (trial == 0)  // -32768 everywhere: the largest positive products
+      std::fill(w.begin(), w.end(), std::int16_t{-32768}),
+          std::fill(x.begin(), x.end(), std::int16_t{-32768});
+    for (auto& v : b) v = next() % 2000001 - 1000000;
+    for (const t::Act act : {t::Act::None, t::Act::LeakyRelu}) {
+      const int shift = 30;
+      const auto expect = conv_naive<Cin, Cout, H, W>(x.data(), w.data(), b.data(), shift, act);
+      std::vector<std::int16_t> y(expect.size());
+      t::conv3x3_plan<Cin, Cout, H, W, false, std::int16_t, std::int64_t, 8, true>(
+          x.data(), w.data(), b.data(), shift, act, y.data());
+      ASSERT_EQ(y, expect) << "split, blocks of 8, trial " << trial;
+      t::conv3x3_plan<Cin, Cout, H, W, false, std::int16_t, std::int64_t, 3, true>(  // 3, 3, 2
+          x.data(), w.data(), b.data(), shift, act, y.data());
+      ASSERT_EQ(y, expect) << "split, blocks of 3, trial " << trial;
+      t::conv3x3<Cin, Cout, H, W, false, std::int16_t, std::int64_t, 0, 8>(
+          x.data(), w.data(), b.data(), shift, act, y.data());
+      ASSERT_EQ(y, expect) << "as generated (vector target: " << t::kVectorInt32 << "), trial "
+                           << trial;
+    }
+  }
+}
+
 TEST(Primitives, DenseAndBackpropAccumulationsAgree) {
   constexpr int In = 70, Out = 5, A = 3;  // 70 = 4 blocks of 16 + a tail of 6
   std::uint64_t state = 777;

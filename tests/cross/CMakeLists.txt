@@ -2,7 +2,8 @@
 # (docs/cross-targets.md): the host writes the test vectors with the integer
 # reference interpreter, tests/cross/project builds the golden tiny-random
 # code with them once per toolchain in cmake/toolchains/ (an ExternalProject
-# each, gcc at -O0, -O2, -Os; clang at -O2 on the host), and the CTests
+# each, gcc at -O0, -O2, -Os; clang at -O2 on the host; gcc for x86-64-v2,
+# a vector target, at -O2 and -O3), and the CTests
 # (label `cross`) run each program natively, under qemu-user or on QEMU's
 # MPS2 images with semihosting.
 option(JEZERO_CROSS "Build and run the cross-target bit-exactness tests" ON)
@@ -40,7 +41,8 @@ set(cross_targets
     "arm-linux-gnueabihf|armhf_linux_gcc|arm-linux-gnueabihf-g++,qemu-arm|O0,O2,Os"
     "cortex-m4|cortex_m4_an386_gcc|arm-none-eabi-g++,qemu-system-arm|O0,O2,Os"
     "cortex-m7|cortex_m7_an500_gcc|arm-none-eabi-g++,qemu-system-arm|O0,O2,Os"
-    "host-clang|host_clang|clang++|O2")
+    "host-clang|host_clang|clang++|O2"
+    "host-x86-64-v2|host_x86_64_v2_gcc|g++|O2,O3")
 foreach(entry IN LISTS cross_targets)
   string(REPLACE "|" ";" fields "${entry}")
   list(GET fields 0 toolchain)

@@ -3,7 +3,7 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
+static_assert(jezero::target::kAbiVersion == 5, "Regenerate: generated for target ABI 5");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {
@@ -21,7 +21,7 @@ const int16_t kA1Conv0W[54] = {
 const int32_t kA1Conv0B[2] = {
     -1373365, -5324501,
 };
-// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q32 per product (|acc| <= 11828101697, partial sums in [-5287776281, 5742883585]), out Q16, leaky_relu
+// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q32 per product; on vector targets int32 blocks of 2 channels, weights split 8 + 8 bits (|acc| <= 11828101697, partial sums in [-5287776281, 5742883585]), out Q16, leaky_relu
 const int16_t kA1Conv1W[36] = {
     6614, 28319, 1635, 15592, 13619, -28581, 4230, -20902, 29206, 4055, 7661, 18892,
     9243, -4774, 11435, 15482, -19959, 17326, -21287, 23208, -26670, 2105, -13597, -29534,
@@ -30,7 +30,7 @@ const int16_t kA1Conv1W[36] = {
 const int64_t kA1Conv1B[2] = {
     -816340928LL, 916952832LL,
 };
-// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q33 per product (|acc| <= 10305195965, partial sums in [-5143290905, 4378797165]), out Q19, leaky_relu
+// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q33 per product; on vector targets int32 blocks of 2 channels, weights split 8 + 8 bits (|acc| <= 10305195965, partial sums in [-5143290905, 4378797165]), out Q19, leaky_relu
 const int16_t kA1Conv2W[36] = {
     5990, 21994, -30887, 14590, 10195, -2352, 8668, 21490, -7034, 8422, -19466, 30182,
     -1613, 11970, 29048, -17496, -25097, -16133, -25092, 21243, -11821, 5490, -1022, 30295,
@@ -39,7 +39,7 @@ const int16_t kA1Conv2W[36] = {
 const int64_t kA1Conv2B[2] = {
     -1044348864LL, 81837776LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q39 in int32 blocks of 472 inputs, weights split 8 + 8 bits (|acc| <= 851514048302, partial sums in [-477863606738, 459287065738]), out Q28 wide (int24 in int32), leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q39 in int32 blocks of 448 inputs, weights split 8 + 8 bits (|acc| <= 851514048302, partial sums in [-477863606738, 459287065738]), out Q28 wide (int24 in int32), leaky_relu
 const int16_t kA1Ext0W[18432] = {
     3790, 6655, 14477, 16767, -9197, -20789, -8436, -9087, -17640, -19095, 6288, -7269,
     -6766, -14146, -3592, -12847, 10371, -10369, 11638, -6646, -1905, 9577, 9885, 14296,
@@ -1752,12 +1752,12 @@ const int16_t kA1BgPost3[48] = {
 void agent1_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
                      int32_t* wide, int16_t* features) {
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_t, kA1Conv0W, kA1Conv0B, 10, Act::LeakyRelu, arena + 0);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA1Conv1W, kA1Conv1B, 16, Act::LeakyRelu, arena + 1152);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA1Conv2W, kA1Conv2B, 14, Act::LeakyRelu, arena + 2304 + 0);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 0, kA1Conv1W, kA1Conv1B, 16, Act::LeakyRelu, arena + 1152);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 1152, kA1Conv2W, kA1Conv2B, 14, Act::LeakyRelu, arena + 2304 + 0);
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA1Conv0W, kA1Conv0B, 10, Act::LeakyRelu, arena + 0);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA1Conv1W, kA1Conv1B, 16, Act::LeakyRelu, arena + 1152);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA1Conv2W, kA1Conv2B, 14, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense_wide<2304, 8, int64_t, 472, true>(arena + 2304, kA1Ext0W, kA1Ext0B, 11, Act::LeakyRelu, wide);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 0, kA1Conv1W, kA1Conv1B, 16, Act::LeakyRelu, arena + 1152);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 1152, kA1Conv2W, kA1Conv2B, 14, Act::LeakyRelu, arena + 2304 + 1152);
+  target::dense_wide<2304, 8, int64_t, 448, true>(arena + 2304, kA1Ext0W, kA1Ext0B, 11, Act::LeakyRelu, wide);
   target::dense<8, 8, int64_t>(wide, kA1Ext1W, kA1Ext1B, 27, Act::LeakyRelu, arena + 0);
   target::dense<8, 16, int64_t, 2>(arena + 0, kA1Ext2W, kA1Ext2B, 17, Act::None, features);
 }

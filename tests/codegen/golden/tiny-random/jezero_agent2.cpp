@@ -3,7 +3,7 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
+static_assert(jezero::target::kAbiVersion == 5, "Regenerate: generated for target ABI 5");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {
@@ -21,7 +21,7 @@ const int16_t kA2Conv0W[54] = {
 const int32_t kA2Conv0B[2] = {
     -4489305, -862278,
 };
-// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q32 per product (|acc| <= 10446900557, partial sums in [-3638152942, 6555017803]), out Q16, leaky_relu
+// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q32 per product; on vector targets int32 blocks of 2 channels, weights split 8 + 8 bits (|acc| <= 10446900557, partial sums in [-3638152942, 6555017803]), out Q16, leaky_relu
 const int16_t kA2Conv1W[36] = {
     24589, -14710, 20656, 22762, 12006, 26842, 28903, -4185, -3682, 5657, 27722, -23203,
     -21051, -5496, 12409, -10021, 12747, -8152, -20470, 8023, 17419, 13855, -27118, -5362,
@@ -30,7 +30,7 @@ const int16_t kA2Conv1W[36] = {
 const int64_t kA2Conv1B[2] = {
     145179072LL, -871989952LL,
 };
-// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q33 per product (|acc| <= 8852303919, partial sums in [-7110825451, 4937766759]), out Q16, leaky_relu
+// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q33 per product; on vector targets int32 blocks of 2 channels, weights split 8 + 8 bits (|acc| <= 8852303919, partial sums in [-7110825451, 4937766759]), out Q16, leaky_relu
 const int16_t kA2Conv2W[36] = {
     9238, 9531, -20653, 8932, 17928, 9116, -2838, -12541, -14983, 13061, 12221, -25867,
     -17556, 7606, 10250, -10202, -6717, -8137, -21976, -7105, -10046, -20629, 23896, 5487,
@@ -39,7 +39,7 @@ const int16_t kA2Conv2W[36] = {
 const int64_t kA2Conv2B[2] = {
     1664115328LL, -710785728LL,
 };
-// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 488 inputs, weights split 8 + 8 bits (|acc| <= 830288179443, partial sums in [-437343923673, 425488883727]), out Q25 wide (int24 in int32), leaky_relu
+// extractor0: dense 8x2304, w Q20, acc int64_t Q36 in int32 blocks of 480 inputs, weights split 8 + 8 bits (|acc| <= 830288179443, partial sums in [-437343923673, 425488883727]), out Q25 wide (int24 in int32), leaky_relu
 const int16_t kA2Ext0W[18432] = {
     5998, -5840, -19824, -16366, -3637, -19559, 7970, -2231, 16792, -16627, -1723, 9876,
     20104, -18127, -1051, -1039, -6832, 9662, 18995, -65, -19035, -12654, 12553, -12021,
@@ -1752,12 +1752,12 @@ const int16_t kA2BgPost3[48] = {
 void agent2_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
                      int32_t* wide, int16_t* features) {
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_t, kA2Conv0W, kA2Conv0B, 10, Act::LeakyRelu, arena + 0);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA2Conv1W, kA2Conv1B, 16, Act::LeakyRelu, arena + 1152);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA2Conv2W, kA2Conv2B, 17, Act::LeakyRelu, arena + 2304 + 0);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 0, kA2Conv1W, kA2Conv1B, 16, Act::LeakyRelu, arena + 1152);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 1152, kA2Conv2W, kA2Conv2B, 17, Act::LeakyRelu, arena + 2304 + 0);
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA2Conv0W, kA2Conv0B, 10, Act::LeakyRelu, arena + 0);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA2Conv1W, kA2Conv1B, 16, Act::LeakyRelu, arena + 1152);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA2Conv2W, kA2Conv2B, 17, Act::LeakyRelu, arena + 2304 + 1152);
-  target::dense_wide<2304, 8, int64_t, 488, true>(arena + 2304, kA2Ext0W, kA2Ext0B, 11, Act::LeakyRelu, wide);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 0, kA2Conv1W, kA2Conv1B, 16, Act::LeakyRelu, arena + 1152);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 1152, kA2Conv2W, kA2Conv2B, 17, Act::LeakyRelu, arena + 2304 + 1152);
+  target::dense_wide<2304, 8, int64_t, 480, true>(arena + 2304, kA2Ext0W, kA2Ext0B, 11, Act::LeakyRelu, wide);
   target::dense<8, 8, int64_t>(wide, kA2Ext1W, kA2Ext1B, 24, Act::LeakyRelu, arena + 0);
   target::dense<8, 16, int64_t, 4>(arena + 0, kA2Ext2W, kA2Ext2B, 17, Act::None, features);
 }

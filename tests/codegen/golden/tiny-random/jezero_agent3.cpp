@@ -3,7 +3,7 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
+static_assert(jezero::target::kAbiVersion == 5, "Regenerate: generated for target ABI 5");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {
@@ -21,7 +21,7 @@ const int16_t kA3Conv0W[54] = {
 const int32_t kA3Conv0B[2] = {
     6101543, -900970,
 };
-// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q31 per product (|acc| <= 9732477852, partial sums in [-5966226928, 4425006903]), out Q17, leaky_relu
+// conv1: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q31 per product; on vector targets int32 blocks of 2 channels, weights split 8 + 8 bits (|acc| <= 9732477852, partial sums in [-5966226928, 4425006903]), out Q17, leaky_relu
 const int16_t kA3Conv1W[36] = {
     -2013, 16750, -24399, -8435, 28286, 15370, -25800, -15711, 18698, 14634, -1672, 23159,
     -20680, -733, -6800, 1887, 15588, -27404, -3143, -19985, -24994, 20315, 28083, 23214,
@@ -30,7 +30,7 @@ const int16_t kA3Conv1W[36] = {
 const int64_t kA3Conv1B[2] = {
     -10703936LL, -280762976LL,
 };
-// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q34 per product (|acc| <= 13285012368, partial sums in [-9783790466, 9342069950]), out Q16, leaky_relu
+// conv2: conv3x3 2x2 on 24x24, w Q17, acc int64_t Q34 per product; on vector targets int32 blocks of 2 channels, weights split 8 + 8 bits (|acc| <= 13285012368, partial sums in [-9783790466, 9342069950]), out Q16, leaky_relu
 const int16_t kA3Conv2W[36] = {
     -24488, 22697, -701, 19856, 4701, -23093, 30803, -8689, 1873, -18428, 24659, -30167,
     -29915, -7376, -2210, 15616, -4758, -18850, 16894, 20648, -592, 25325, -21370, -6510,
@@ -1752,11 +1752,11 @@ const int16_t kA3BgPost3[48] = {
 void agent3_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
                      int32_t* wide, int16_t* features) {
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_t, kA3Conv0W, kA3Conv0B, 11, Act::LeakyRelu, arena + 0);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA3Conv1W, kA3Conv1B, 14, Act::LeakyRelu, arena + 1152);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA3Conv2W, kA3Conv2B, 18, Act::LeakyRelu, arena + 2304 + 0);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 0, kA3Conv1W, kA3Conv1B, 14, Act::LeakyRelu, arena + 1152);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 1152, kA3Conv2W, kA3Conv2B, 18, Act::LeakyRelu, arena + 2304 + 0);
   target::conv3x3<3, 2, 24, 24, true, uint8_t, int32_t>(frame_prev, kA3Conv0W, kA3Conv0B, 11, Act::LeakyRelu, arena + 0);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 0, kA3Conv1W, kA3Conv1B, 14, Act::LeakyRelu, arena + 1152);
-  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t>(arena + 1152, kA3Conv2W, kA3Conv2B, 18, Act::LeakyRelu, arena + 2304 + 1152);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 0, kA3Conv1W, kA3Conv1B, 14, Act::LeakyRelu, arena + 1152);
+  target::conv3x3<2, 2, 24, 24, false, int16_t, int64_t, 0, 2>(arena + 1152, kA3Conv2W, kA3Conv2B, 18, Act::LeakyRelu, arena + 2304 + 1152);
   target::dense_wide<2304, 8, int64_t, 480, true>(arena + 2304, kA3Ext0W, kA3Ext0B, 11, Act::LeakyRelu, wide);
   target::dense<8, 8, int64_t>(wide, kA3Ext1W, kA3Ext1B, 25, Act::LeakyRelu, arena + 0);
   target::dense<8, 16, int64_t, 4>(arena + 0, kA3Ext2W, kA3Ext2B, 16, Act::None, features);

@@ -3,7 +3,7 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 4, "Regenerate: generated for target ABI 4");
+static_assert(jezero::target::kAbiVersion == 5, "Regenerate: generated for target ABI 5");
 static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
 
 namespace jezero::generated {
