@@ -25,6 +25,7 @@ void register_train_detector(CLI::App& app) {
     std::string scenario = "configs/jezero.toml";
     std::string data;
     std::string stage = "all";
+    int benign_samples = 0;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd =
@@ -42,6 +43,11 @@ void register_train_detector(CLI::App& app) {
   cmd->add_option("--stage", o->stage, "data, detector or all")
       ->check(CLI::IsMember({"data", "detector", "all"}))
       ->capture_default_str();
+  cmd->add_option("--benign-samples", o->benign_samples,
+                  "extra clean frames seen through benign perturbations (Gaussian noise, "
+                  "brightness), as negatives; 0: the paper's data set")
+      ->check(CLI::Range(0, 100000000))
+      ->capture_default_str();
   cmd->callback([o] {
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, -1);
@@ -49,14 +55,17 @@ void register_train_detector(CLI::App& app) {
     // 37 % of the time in libgomp on the shared machine).
     Eigen::setNbThreads(1);
     const sim::Scenario sc = sim::load_scenario(o->scenario);
-    const std::string command = "jezero train-detector " + o->bundle + " --scenario " +
-                                o->scenario + " --data " + o->data + " --stage " + o->stage;
+    const std::string command =
+        "jezero train-detector " + o->bundle + " --scenario " + o->scenario + " --data " + o->data +
+        " --stage " + o->stage +
+        (o->benign_samples > 0 ? " --benign-samples " + std::to_string(o->benign_samples) : "");
     if (o->stage != "detector") {
       auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
       trainer::ShapDatasetOptions d;
       d.bundle_dir = o->bundle;
       d.out_dir = o->data;
       d.command_line = command;
+      d.benign_samples = o->benign_samples;
       trainer::make_shap_dataset(sc, terrain, d);
     }
     if (o->stage != "data") trainer::train_detectors(sc, o->data, o->bundle, command);

@@ -303,14 +303,17 @@ nlohmann::json fit_json(const DetectorFit& f) {
           {"validation_loss", f.val_loss}};
 }
 
-// Test accuracy per eps (attacked frames: TPR) and on clean frames (1 - FPR).
+// Test accuracy per eps (attacked frames: TPR), on clean frames (1 - FPR) and
+// on the benign negatives, if any (1 - their false-alarm rate).
 nlohmann::json per_eps(const ShapDataset& d, const std::vector<std::size_t>& rows,
                        const std::vector<float>& p, double threshold) {
   std::map<std::string, std::pair<int, int>> c;  // correct, total
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const std::size_t i = rows[k];
     const bool attack = d.attacked[i] != 0, alarm = p[k] > threshold;
-    auto& e = c[attack ? fmt::format("{:g}", d.eps_255[i]) : std::string("clean")];
+    auto& e = c[attack             ? fmt::format("{:g}", d.eps_255[i])
+                : d.benign[i] != 0 ? std::string("benign")
+                                   : std::string("clean")];
     e.first += alarm == attack ? 1 : 0;
     ++e.second;
   }

@@ -20,8 +20,16 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
   const nn::Bundle b = nn::read_bundle(bundle_dir);
   nn::Detector<float> det = nn::detector_from_graph(b.detector, b.arch, b.detector_file);
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
-  std::vector<std::size_t> train, test;
-  for (std::size_t i = 0; i < d.size(); ++i) (d.split[i] == kSplitTest ? test : train).push_back(i);
+  // The paper's figures are on clean and attacked frames; the benign
+  // negatives a data set may add (--benign-samples) are scored apart.
+  std::vector<std::size_t> train, test, benign_test;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (d.benign[i] != 0) {
+      if (d.split[i] == kSplitTest) benign_test.push_back(i);
+      continue;
+    }
+    (d.split[i] == kSplitTest ? test : train).push_back(i);
+  }
   const double thr = b.detector_threshold;
   const std::vector<float> pt = predict(det, detector_inputs(d, train, DetectorInput::kShap));
   const std::vector<float> pe = predict(det, detector_inputs(d, test, DetectorInput::kShap));
@@ -39,6 +47,13 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
     auto& a = by_agent[fmt::format("agent{}", d.agent[i])];
     a.first += ok;
     ++a.second;
+  }
+  if (!benign_test.empty()) {
+    const std::vector<float> pb =
+        predict(det, detector_inputs(d, benign_test, DetectorInput::kShap));
+    auto& e = by_eps["benign"];
+    for (const float v : pb) e.first += v > thr ? 0 : 1;
+    e.second = static_cast<int>(pb.size());
   }
   auto acc = [](const std::map<std::string, std::pair<int, int>>& m) {
     nlohmann::json j = nlohmann::json::object();
@@ -101,12 +116,17 @@ std::string table5_markdown(const nlohmann::json& r) {
   // JSON keeps its keys in text order ("10" before "5"): rows go by eps, clean last.
   std::vector<std::string> keys;
   for (const auto& [k, v] : o["test_per_eps"].items()) keys.push_back(k);
-  const auto rank = [](const std::string& k) { return k == "clean" ? 1e9 : std::stod(k); };
+  const auto rank = [](const std::string& k) {
+    return k == "clean" ? 1e9 : k == "benign" ? 2e9 : std::stod(k);
+  };
   std::sort(keys.begin(), keys.end(),
             [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
   for (const std::string& k : keys) {
     const auto& v = o["test_per_eps"][k];
-    s += fmt::format("| {} | {} | {} |\n", k == "clean" ? "clean" : "eps " + k + "/255",
+    s += fmt::format("| {} | {} | {} |\n",
+                     k == "clean"    ? "clean"
+                     : k == "benign" ? "clean, benign perturbation (not in the accuracies above)"
+                                     : "eps " + k + "/255",
                      v["n"].get<int>(), pct(v["accuracy"].get<double>()));
   }
   s += "\n| agent | n | test accuracy |\n|---|---|---|\n";

@@ -14,6 +14,7 @@
 #include "common/progress.hpp"
 #include "common/rng.hpp"
 #include "common/sha256.hpp"
+#include "sim/frame_attack.hpp"
 #include "trainer/attack_flight.hpp"
 #include "trainer/attack_tamper.hpp"
 
@@ -30,6 +31,7 @@ void ShapDataset::append(const ShapDataset& o, std::size_t i) {
   agent.push_back(o.agent[i]);
   attacked.push_back(o.attacked[i]);
   split.push_back(o.split[i]);
+  benign.push_back(o.benign[i]);
   eps_255.push_back(o.eps_255[i]);
 }
 
@@ -61,6 +63,7 @@ void write_shap_file(const std::filesystem::path& path, const ShapDataset& d) {
       put<std::int32_t>(o, d.agent[i]);
       put<std::int32_t>(o, d.attacked[i]);
       put<std::int32_t>(o, d.split[i]);
+      put<std::int32_t>(o, d.benign[i]);
       put<float>(o, d.eps_255[i]);
       o.write(reinterpret_cast<const char*>(&d.shap[i * static_cast<std::size_t>(d.width())]),
               static_cast<std::streamsize>(sizeof(float)) * d.width());
@@ -75,8 +78,11 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(file, "", "cannot open SHAP data file");
   char magic[8];
-  if (!in.read(magic, 8) || std::memcmp(magic, kShapMagic, 8) != 0)
-    throw InputError(file, "", std::string("expected a ") + kShapMagic + " file");
+  if (!in.read(magic, 8) ||
+      (std::memcmp(magic, kShapMagic, 8) != 0 && std::memcmp(magic, kShapMagicV1, 8) != 0))
+    throw InputError(file, "",
+                     std::string("expected a ") + kShapMagic + " (or " + kShapMagicV1 + ") file");
+  const bool v1 = std::memcmp(magic, kShapMagicV1, 8) == 0;
   ShapDataset d;
   d.features = static_cast<int>(get<std::uint32_t>(in, file));
   d.actions = static_cast<int>(get<std::uint32_t>(in, file));
@@ -91,6 +97,7 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
     d.agent.push_back(get<std::int32_t>(in, file));
     d.attacked.push_back(get<std::int32_t>(in, file));
     d.split.push_back(get<std::int32_t>(in, file));
+    d.benign.push_back(v1 ? 0 : get<std::int32_t>(in, file));
     d.eps_255.push_back(get<float>(in, file));
     if (!in.read(reinterpret_cast<char*>(&d.shap[i * static_cast<std::size_t>(d.width())]),
                  static_cast<std::streamsize>(sizeof(float)) * d.width()) ||
@@ -99,8 +106,11 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
       throw InputError(file, "record " + std::to_string(i), "truncated SHAP data file");
     if (d.agent.back() < 1 || d.agent.back() > 64 ||
         (d.attacked.back() != 0 && d.attacked.back() != 1) ||
-        (d.split.back() != kSplitTrain && d.split.back() != kSplitTest))
-      throw InputError(file, "record " + std::to_string(i), "agent, attack flag or split invalid");
+        (d.split.back() != kSplitTrain && d.split.back() != kSplitTest) ||
+        (d.benign.back() != 0 && (d.benign.back() != 1 || d.attacked.back() != 0)))
+      throw InputError(file, "record " + std::to_string(i),
+                       "agent, attack flag, split or benign flag invalid (expected agent 1..64, "
+                       "flags 0 or 1, benign only on clean frames)");
   }
   if (in.peek() != std::char_traits<char>::eof())
     throw InputError(file, "", "trailing bytes after the last record");
@@ -113,14 +123,20 @@ const nn::Background& agent_background(const nn::Bundle& b, int agent) {
 
 namespace {
 
+// Brightness changes of the benign negatives: uniform in +-15 % (table6
+// tests +-10 %).
+constexpr double kBenignBrightnessMax = 0.15;
+
 // Everything a chunk depends on: a chunk made under another plan is refused.
-std::string plan_hash(const sim::Scenario& sc, const std::string& bundle_manifest_sha) {
+std::string plan_hash(const sim::Scenario& sc, const std::string& bundle_manifest_sha,
+                      int benign_samples) {
   const sim::DetectorParams& p = sc.detector;
   std::ostringstream s;
   s << bundle_manifest_sha << ' ' << sc.sha256 << ' ' << p.seed << ' ' << p.attack_steps << ' '
     << p.flights_per_chunk << ' ' << p.clean_samples << ' ' << p.attacked_per_eps << ' '
     << p.train_fraction;
   for (double e : p.eps_255) s << ' ' << e;
+  if (benign_samples > 0) s << " benign " << benign_samples;  // older plans stay valid
   return sha256_hex(s.str());
 }
 
@@ -133,7 +149,7 @@ std::uint64_t flight_seed(std::uint64_t seed, int flight) {
 
 // Flies one chunk of flights; returns its frames.
 ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgents& agents,
-                      int chunk, double clean_per_attacked) {
+                      int chunk, double clean_per_attacked, double benign_per_attacked) {
   const sim::DetectorParams& p = sc.detector;
   ShapDataset d;
   d.features = agents.explainers.front().features();
@@ -179,6 +195,7 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
       d.agent.push_back(fr.agent);
       d.attacked.push_back(attacked ? 1 : 0);
       d.split.push_back(split);
+      d.benign.push_back(0);
       d.eps_255.push_back(attacked ? static_cast<float>(eps_255) : 0.0f);
     };
     for (const FrameRecord& fr : hit.frames) {
@@ -193,6 +210,30 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
       const int j = i + static_cast<int>(rng.uniform() * (length - i));
       std::swap(steps[static_cast<std::size_t>(i)], steps[static_cast<std::size_t>(j)]);
       add(ref.frames[static_cast<std::size_t>(steps[static_cast<std::size_t>(i)])], false);
+    }
+    // Benign negatives: the same flight through a benign perturbation from
+    // its own random onset, as many frames per flight as the quotas' ratio
+    // asks, alternating Gaussian noise and brightness by flight.
+    const int want_benign = static_cast<int>(benign_per_attacked * p.attack_steps + 0.5);
+    if (want_benign > 0) {
+      const int onset_b = static_cast<int>(rng.uniform() * length);
+      const double max_eps = *std::max_element(p.eps_255.begin(), p.eps_255.end());
+      const bool noise = (flight / n_eps) % 2 == 0;
+      const double magnitude = noise ? std::max(0.5, rng.uniform() * max_eps)
+                                     : (rng.uniform() * 2.0 - 1.0) * kBenignBrightnessMax;
+      sim::BenignTamper bt(noise ? sim::BenignKind::kGaussianNoise : sim::BenignKind::kBrightness,
+                           magnitude, {onset_b, p.attack_steps}, seed ^ 0xBE9160ULL);
+      LoopOptions ben;
+      ben.tamper = &bt;
+      ben.window = {onset_b, p.attack_steps};
+      ben.stop_at_step = onset_b + p.attack_steps;
+      ben.keep_features = true;
+      int taken = 0;
+      for (const FrameRecord& fr : fly_in_loop(env, seed, agents, policy, ben).frames) {
+        if (!fr.attacked || taken++ >= want_benign) continue;  // attacked: inside the window
+        add(fr, false);
+        d.benign.back() = 1;
+      }
     }
   }
   return d;
@@ -211,7 +252,7 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
   for (const auto& [file, sha] : agents.bundle.file_sha256)
     if (file != agents.bundle.detector_file) bundle_sha += file + ":" + sha + " ";
   bundle_sha = sha256_hex(bundle_sha);
-  const std::string plan = plan_hash(sc, bundle_sha);
+  const std::string plan = plan_hash(sc, bundle_sha, opt.benign_samples);
   const std::filesystem::path chunks = opt.out_dir / "chunks";
   std::filesystem::create_directories(chunks);
   const std::filesystem::path plan_file = opt.out_dir / "plan.sha256";
@@ -231,15 +272,17 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
   const int n_eps = static_cast<int>(p.eps_255.size());
   const double clean_per_attacked =
       static_cast<double>(p.clean_samples) / (static_cast<double>(p.attacked_per_eps) * n_eps);
+  const double benign_per_attacked =
+      static_cast<double>(opt.benign_samples) / (static_cast<double>(p.attacked_per_eps) * n_eps);
   std::map<float, int> attacked_count;
-  int clean_count = 0;
+  int clean_count = 0, benign_count = 0;
   auto quotas_met = [&] {
-    if (clean_count < p.clean_samples) return false;
+    if (clean_count < p.clean_samples || benign_count < opt.benign_samples) return false;
     for (double e : p.eps_255)
       if (attacked_count[static_cast<float>(e)] < p.attacked_per_eps) return false;
     return true;
   };
-  const std::int64_t total = static_cast<std::int64_t>(p.clean_samples) +
+  const std::int64_t total = static_cast<std::int64_t>(p.clean_samples) + opt.benign_samples +
                              static_cast<std::int64_t>(p.attacked_per_eps) * n_eps;
   Progress progress("SHAP data set", total, "frames");
   ShapDataset all;
@@ -252,18 +295,21 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
     if (std::filesystem::exists(f)) {
       part = read_shap_file(f);
     } else {
-      part = fly_chunk(sc, env, agents, chunk, clean_per_attacked);
+      part = fly_chunk(sc, env, agents, chunk, clean_per_attacked, benign_per_attacked);
       write_shap_file(f, part);
     }
     for (std::size_t i = 0; i < part.size(); ++i) {
       if (part.attacked[i] != 0) {
         ++attacked_count[part.eps_255[i]];
+      } else if (part.benign[i] != 0) {
+        ++benign_count;
       } else {
         ++clean_count;
       }
     }
     parts.push_back(std::move(part));
-    std::int64_t done = std::min(clean_count, p.clean_samples);
+    std::int64_t done =
+        std::min(clean_count, p.clean_samples) + std::min(benign_count, opt.benign_samples);
     for (double e : p.eps_255)
       done += std::min(attacked_count[static_cast<float>(e)], p.attacked_per_eps);
     progress.update(done, fmt::format("chunk {}", chunk));
@@ -274,11 +320,13 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
   all.features = parts.front().features;
   all.actions = parts.front().actions;
   std::map<float, int> taken;
-  int clean_taken = 0;
+  int clean_taken = 0, benign_taken = 0;
   for (const ShapDataset& part : parts) {
     for (std::size_t i = 0; i < part.size(); ++i) {
       if (part.attacked[i] != 0) {
         if (taken[part.eps_255[i]]++ < p.attacked_per_eps) all.append(part, i);
+      } else if (part.benign[i] != 0) {
+        if (benign_taken++ < opt.benign_samples) all.append(part, i);
       } else if (clean_taken++ < p.clean_samples) {
         all.append(part, i);
       }
@@ -292,11 +340,13 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
     const std::string split = all.split[i] == kSplitTrain ? "train" : "test";
     ++by[split];
     ++by[fmt::format("agent{}", all.agent[i])];
-    ++by[all.attacked[i] != 0 ? fmt::format("eps_{:g}", all.eps_255[i]) : std::string("clean")];
+    ++by[all.attacked[i] != 0 ? fmt::format("eps_{:g}", all.eps_255[i])
+         : all.benign[i] != 0 ? std::string("benign")
+                              : std::string("clean")];
   }
   for (const auto& [k, v] : by) counts[k] = v;
   nlohmann::json j = {{"format", "jezero-shap-dataset"},
-                      {"format_version", 1},
+                      {"format_version", 2},
                       {"file", "dataset.bin"},
                       {"file_sha256", sha256_file_hex(opt.out_dir / "dataset.bin")},
                       {"samples", all.size()},
@@ -307,6 +357,7 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
                       {"attack", "fgsm, action-distance loss at a random start"},
                       {"attack_steps", p.attack_steps},
                       {"eps_255", p.eps_255},
+                      {"benign_samples", opt.benign_samples},
                       {"seed", p.seed},
                       {"bundle", opt.bundle_dir.string()},
                       {"bundle_agents_sha256", bundle_sha},

@@ -18,7 +18,10 @@
 
 namespace jezero::trainer {
 
-inline constexpr char kShapMagic[9] = "JZSHAP01";
+// Version 2 adds the benign flag; version 1 files (no flag: every frame 0)
+// are still read.
+inline constexpr char kShapMagic[9] = "JZSHAP02";
+inline constexpr char kShapMagicV1[9] = "JZSHAP01";
 inline constexpr int kSplitTrain = 0, kSplitTest = 1;
 
 // Struct of arrays, one entry per frame.
@@ -28,6 +31,9 @@ struct ShapDataset {
   std::vector<float> shap;  // N x (A F): row-major, action by action
   std::vector<float> raw;   // N x F: the agent's features on the frame it saw
   std::vector<std::int32_t> flight, step, agent, attacked, split;
+  // 1: a clean frame seen through a benign perturbation (noise, brightness:
+  // not an attack, so a negative for the detector); 0 otherwise.
+  std::vector<std::int32_t> benign;
   std::vector<float> eps_255;  // 0 for clean frames
 
   std::size_t size() const { return flight.size(); }
@@ -45,6 +51,11 @@ struct ShapDatasetOptions {
   std::filesystem::path bundle_dir;
   std::filesystem::path out_dir;  // dataset.bin, dataset.json, chunks/
   std::string command_line;       // recorded in dataset.json
+  // Clean frames seen through benign perturbations, as extra negatives
+  // (0: the paper's data set). Gaussian noise of sigma uniform in (0, max
+  // eps] and brightness changes uniform in +-15 %; blur is left out, so that
+  // table6's blur row measures a perturbation the detector never saw.
+  int benign_samples = 0;
 };
 
 // Generates (or resumes) the data set the scenario's [detector] describes;

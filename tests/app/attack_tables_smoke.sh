@@ -40,6 +40,16 @@ sum=$(sha256sum "$work/data/dataset.bin" | cut -d' ' -f1)
 
 "$jezero" experiment table5 "$work/bundle" --data "$work/data" --out "$work/out" > "$work/t5.txt"
 grep -q "97.16 %" "$work/t5.txt"
+
+# Benign negatives: their own quota, in the plan (another folder); table5
+# reads the version-2 file (its few flights all fall in the training split
+# here, so there is no benign test row to check).
+"$jezero" train-detector "$work/bundle" --scenario "$work/configs/tiny.toml" --data "$work/data-benign" \
+    --benign-samples 6 --stage data
+grep -q '"benign": 6' "$work/data-benign/dataset.json" || { cat "$work/data-benign/dataset.json"; exit 1; }
+grep -q '"samples": 42' "$work/data-benign/dataset.json"
+grep -q -- "--benign-samples 6" "$work/data-benign/dataset.json"
+"$jezero" experiment table5 "$work/bundle" --data "$work/data-benign" --out "$work/out-benign" > /dev/null
 "$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --navigation-flights 6 --out "$work/out" > "$work/t6.txt"
 grep -q "48.67 %" "$work/t6.txt"
 for f in table5.md table5.json table6.md table6.json; do

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -82,6 +83,7 @@ ShapDataset synthetic(int n, std::uint64_t seed) {
     d.agent.push_back(1 + i % 3);
     d.attacked.push_back(attack ? 1 : 0);
     d.split.push_back((i / 10) % 5 == 0 ? kSplitTest : kSplitTrain);
+    d.benign.push_back(!attack && i % 4 == 0 ? 1 : 0);
     d.eps_255.push_back(attack ? 5.0f : 0.0f);
   }
   return d;
@@ -97,6 +99,8 @@ TEST(ShapDatasetFile, RoundTripAndRefusals) {
   EXPECT_EQ(r.flight, d.flight);
   EXPECT_EQ(r.split, d.split);
   EXPECT_EQ(r.eps_255, d.eps_255);
+  EXPECT_EQ(r.benign, d.benign);
+  EXPECT_GT(std::count(r.benign.begin(), r.benign.end(), 1), 0);
   std::string bytes;
   {
     std::ifstream in(dir / "d.bin", std::ios::binary);
@@ -106,8 +110,32 @@ TEST(ShapDatasetFile, RoundTripAndRefusals) {
   EXPECT_THROW(read_shap_file(dir / "short.bin"), InputError);
   std::ofstream(dir / "long.bin", std::ios::binary) << bytes << "x";
   EXPECT_THROW(read_shap_file(dir / "long.bin"), InputError);
-  std::ofstream(dir / "magic.bin", std::ios::binary) << "JZSHAP02" << bytes.substr(8);
+  std::ofstream(dir / "magic.bin", std::ios::binary) << "JZSHAP03" << bytes.substr(8);
   EXPECT_THROW(read_shap_file(dir / "magic.bin"), InputError);
+
+  // Version 1 (no benign flag): the same records without it read as benign 0.
+  const std::size_t record = 28 + 4 * static_cast<std::size_t>(d.width() + d.features);
+  std::string v1 = "JZSHAP01" + bytes.substr(8, 12);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const std::size_t at = 20 + i * record;
+    v1 += bytes.substr(at, 20) + bytes.substr(at + 24, record - 24);  // drop the flag
+  }
+  std::ofstream(dir / "v1.bin", std::ios::binary) << v1;
+  const ShapDataset old = read_shap_file(dir / "v1.bin");
+  EXPECT_EQ(old.shap, d.shap);
+  EXPECT_EQ(old.split, d.split);
+  EXPECT_EQ(old.benign, std::vector<std::int32_t>(d.size(), 0));
+
+  // A benign flag on an attacked frame is refused, naming the record.
+  ShapDataset bad = d;
+  bad.benign[1] = 1;  // frame 1 is attacked
+  write_shap_file(dir / "bad.bin", bad);
+  try {
+    read_shap_file(dir / "bad.bin");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("record 1"), std::string::npos) << e.what();
+  }
 }
 
 TEST(DetectorTraining, LearnsASeparableSetAndFoldsTheStandardisation) {
