@@ -337,11 +337,20 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
                            {"data", data_dir.string()},
                            {"bundle", bundle_dir.string()},
                            {"threshold", thr}};
+  // "test" is on clean and attacked frames, as the paper's (and Table 5's)
+  // figures; the benign negatives of the test split, if any, only in
+  // test_per_eps.
   auto metrics = [&](const Trained& t, const Split& s) {
+    std::vector<float> p, y;
+    for (std::size_t k = 0; k < s.test.size(); ++k) {
+      if (d.benign[s.test[k]] != 0) continue;
+      p.push_back(t.p_test[k]);
+      y.push_back(d.attacked[s.test[k]] != 0 ? 1.0f : 0.0f);
+    }
     return nlohmann::json{
         {"train", binary_metrics(t.p_train, detector_labels(d, s.fit), thr).to_json()},
         {"validation", binary_metrics(t.p_val, detector_labels(d, s.val), thr).to_json()},
-        {"test", binary_metrics(t.p_test, detector_labels(d, s.test), thr).to_json()},
+        {"test", binary_metrics(p, y, thr).to_json()},
         {"test_per_eps", per_eps(d, s.test, t.p_test, thr)},
         {"fit", fit_json(t.fit)}};
   };
