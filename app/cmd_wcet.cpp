@@ -117,7 +117,7 @@ void register_wcet(CLI::App& app) {
   cmd->add_option("--pair-period-us", o->pair_period_us,
                   "period of the both-rate-groups run (0: twice the longest single-task "
                   "activation, at most the deadline)")
-      ->check(CLI::Range(0, 1000000))
+      ->check(CLI::Range(0, 0) | CLI::Range(100, 1000000))
       ->capture_default_str();
   cmd->add_flag("--no-corunner", o->no_corunner, "skip the stress-ng conditions");
   cmd->add_flag("--no-pair", o->no_pair, "skip the both-rate-groups run");
