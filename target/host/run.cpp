@@ -210,10 +210,13 @@ fs::path build_host_harness(const WcetOptions& o, bool native) {
 // The both-rate-groups period when none is given: twice the longest
 // activation the single-task runs observed, rounded up to the millisecond, at
 // least 1 ms and at most the deadline (WcetOptions::pair_period_us).
+double longest(const std::vector<double>& us) {
+  return us.empty() ? 0.0 : *std::max_element(us.begin(), us.end());
+}
+
 int pair_period_us(const std::vector<TaskTiming>& timings, const WcetOptions& o) {
   double longest_us = 0;
-  for (const auto& t : timings)
-    for (const double v : t.us) longest_us = std::max(longest_us, v);
+  for (const auto& t : timings) longest_us = std::max(longest_us, longest(t.us));
   const double ms = std::max(1.0, std::ceil(2 * longest_us / 1000.0));
   return static_cast<int>(std::min(ms * 1000.0, o.deadline_us));
 }
@@ -331,18 +334,17 @@ nlohmann::json run_wcet(const WcetOptions& o) {
             {"period_auto", o.pair_period_us <= 0},
             {"monitor", run["monitor"]},
             {"stale_decisions", run["threads"][0].value("stale_decisions", 0)}};
-    double longest_us = 0;
-    for (const char* task : {"gnc", "monitor"})
-      for (const double v : to_us(run[std::string(task) + "_ns"]))
-        longest_us = std::max(longest_us, v);
+    const std::vector<double> gnc_us = to_us(run["gnc_ns"]), monitor_us = to_us(run["monitor_ns"]);
+    const double longest_us = std::max(longest(gnc_us), longest(monitor_us));
     if (2 * longest_us > period_us)
       warn(fmt::format(
           "both rate groups: an activation took {:.0f} us, more than half the {} us period: a "
           "SCHED_FIFO thread busy that long may exhaust the real-time budget and be stopped, "
           "which the times then include",
           longest_us, period_us));
-    for (const char* task : {"gnc", "monitor"}) {
-      const auto us = to_us(run[std::string(task) + "_ns"]);
+    for (const auto& [task, us] :
+         {std::pair<const char*, const std::vector<double>&>{"gnc", gnc_us},
+          {"monitor", monitor_us}}) {
       if (us.size() >= 8)
         timings.push_back(
             analyse(task, "warm, both rate groups", us, o.block, o.p_exceed, o.deadline_us));

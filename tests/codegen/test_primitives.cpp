@@ -219,6 +219,15 @@ TEST(Primitives, WideTensorByHand) {
 
 // Naive int64 3x3 conv (zero padding 1, CHW), the definition the fast
 // kernels must match.
+// The accumulation tests' random numbers: a 64-bit LCG, its top 31 bits.
+struct Lcg {
+  std::uint64_t state;
+  std::int64_t operator()() {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<std::int64_t>(state >> 33);
+  }
+};
+
 template <int Cin, int Cout, int H, int W>
 std::vector<std::int16_t> conv_naive(const std::int16_t* x, const std::int16_t* w,
                                      const std::int64_t* b, int shift, t::Act act) {
@@ -264,11 +273,7 @@ TEST(Primitives, ConvByHandWithPadding) {
 // sum (8 channels) not.
 TEST(Primitives, ConvAccumulationsAgree) {
   constexpr int Cin = 8, Cout = 3, H = 5, W = 16;
-  std::uint64_t state = 12345;
-  auto next = [&state] {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<std::int64_t>(state >> 33);
-  };
+  Lcg next{12345ULL};
   std::vector<std::int16_t> x(Cin * H * W), w(Cout * Cin * 9);
   std::vector<std::int64_t> b64(Cout);
   for (int trial = 0; trial < 50; ++trial) {
@@ -330,11 +335,7 @@ TEST(Primitives, ConvAccumulationsAgree) {
 // 8 channels: 72 taps of |x (w >> 8)| <= 2^22 and of x (w & 255) < 2^23.
 TEST(Primitives, ConvSplitWeightsAgree) {
   constexpr int Cin = 8, Cout = 4, H = 6, W = 24;
-  std::uint64_t state = 424242;
-  auto next = [&state] {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<std::int64_t>(state >> 33);
-  };
+  Lcg next{424242ULL};
   std::vector<std::int16_t> x(Cin * H * W), w(Cout * Cin * 9);
   std::vector<std::int64_t> b(Cout);
   for (int trial = 0; trial < 40; ++trial) {
@@ -369,11 +370,7 @@ TEST(Primitives, ConvSplitWeightsAgree) {
 
 TEST(Primitives, DenseAndBackpropAccumulationsAgree) {
   constexpr int In = 70, Out = 5, A = 3;  // 70 = 4 blocks of 16 + a tail of 6
-  std::uint64_t state = 777;
-  auto next = [&state] {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<std::int64_t>(state >> 33);
-  };
+  Lcg next{777ULL};
   std::vector<std::int16_t> x(In), w(Out * In), g(A * Out);
   std::vector<std::int64_t> b(Out);
   for (int trial = 0; trial < 200; ++trial) {
