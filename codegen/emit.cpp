@@ -359,18 +359,26 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
   return s;
 }
 
-std::string lstm_args(const QDetector& d) {
-  return d.acc64 && (d.block_x > 0 || d.block_h > 0)
-             ? fmt::format("int64_t, {}, {}", d.block_x, d.block_h)
-             : acc_type(d.acc64);
+// [rows][cols] row-major as [cols][rows]: lstm_step reads its weights
+// gate-minor (target/fixed.hpp).
+std::vector<std::int16_t> transposed(const std::vector<std::int16_t>& m, int rows, int cols) {
+  std::vector<std::int16_t> t(m.size());
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      t[static_cast<std::size_t>(c * rows + r)] = m[static_cast<std::size_t>(r * cols + c)];
+  return t;
 }
 
-std::string lstm_blocks(const QDetector& d) {
-  if (!d.acc64) return "";
-  return fmt::format(
-      " (W x {}, R h {})",
-      d.block_x > 0 ? fmt::format("in int32 blocks of {}", d.block_x) : "per product",
-      d.block_h > 0 ? fmt::format("in int32 blocks of {}", d.block_h) : "per product");
+const char* lstm_plan_name(target::LstmPlan p) {
+  switch (p) {
+    case target::LstmPlan::Int32:
+      return "Int32";
+    case target::LstmPlan::Split32:
+      return "Split32";
+    case target::LstmPlan::Int64:
+      break;
+  }
+  return "Int64";
 }
 
 std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& rom) {
@@ -378,14 +386,15 @@ std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& ro
   std::string s = banner(q, "The LSTM attack detector over the 3 x F SHAP matrix.");
   s += "#include \"jezero_internal.hpp\"\n\n" + abi_assert() +
        "\nnamespace jezero::generated {\n\nnamespace {\n\n";
+  const bool b64 = d.plan == target::LstmPlan::Int64;
   s += fmt::format(
-      "// LSTM: x Q{}, W Q{}, R Q{}, acc {} Q{}{} (|acc| <= {:.0f}), gates Q12 -> Q15, c Q12, "
-      "h Q15\n",
-      d.x_frac, d.w_frac, d.r_frac, acc_type(d.acc64), d.acc_frac(), lstm_blocks(d), d.acc_bound);
-  s += array("int16_t", "kDetW", d.w);
-  s += array("int16_t", "kDetR", d.r);
-  s += array(acc_type(d.acc64), "kDetB", d.b, d.acc64);
-  rom = static_cast<std::int64_t>(2 * (d.w.size() + d.r.size()) + d.b.size() * (d.acc64 ? 8 : 4));
+      "// LSTM: x Q{}, W Q{}, R Q{}, acc Q{} summed {} (|acc| <= {:.0f}), gates Q12 -> Q15, c "
+      "Q12, h Q15. W is [F][4H] and R [H][4H] (gate-minor).\n",
+      d.x_frac, d.w_frac, d.r_frac, d.acc_frac(), d.plan_note(), d.acc_bound);
+  s += array("int16_t", "kDetW", transposed(d.w, 4 * d.hidden, d.features));
+  s += array("int16_t", "kDetR", transposed(d.r, 4 * d.hidden, d.hidden));
+  s += array(acc_type(b64), "kDetB", d.b, b64);
+  rom = static_cast<std::int64_t>(2 * (d.w.size() + d.r.size()) + d.b.size() * (b64 ? 8 : 4));
   for (std::size_t l = 0; l < d.head.size(); ++l)
     rom += layer_arrays(s, "kDetDense" + std::to_string(l), d.head[l]);
   const QLayer& d0 = d.head[0];
@@ -401,15 +410,17 @@ std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& ro
       "  target::zero_all16<{}>(h);\n"
       "  target::zero_all16<{}>(c);\n"
       "  for (int t = 0; t < 3; ++t)\n"
-      "    target::lstm_step<{}, {}, {}>(shap + t * {}, kDetW, kDetR, kDetB, {}, kSigmoidTable, "
+      "    target::lstm_step<{}, {}, target::LstmPlan::{}>(shap + t * {}, kDetW, kDetR, kDetB, {}, "
+      "kSigmoidTable, "
       "kTanhTable, h, c, gates);\n"
       "  target::dense<{}, {}, {}>(h, kDetDense0W, kDetDense0B, {}, Act::Relu, d0);\n"
       "  target::dense<{}, {}, {}>(d0, kDetDense1W, kDetDense1B, {}, Act::None, d1);\n"
       "  return target::table_lookup(kSigmoidTable, d1[0]);\n"
       "}}\n\n}}  // namespace jezero::generated\n",
       m.offset.at("h"), m.offset.at("c"), m.offset.at("gates"), m.offset.at("d0"),
-      m.offset.at("d1"), d.hidden, d.hidden, d.features, d.hidden, lstm_args(d), d.features,
-      d.shift(), d0.in, d0.out, acc_args(d0), d0.shift(), d1.in, d1.out, acc_args(d1), d1.shift());
+      m.offset.at("d1"), d.hidden, d.hidden, d.features, d.hidden, lstm_plan_name(d.plan),
+      d.features, d.shift(), d0.in, d0.out, acc_args(d0), d0.shift(), d1.in, d1.out, acc_args(d1),
+      d1.shift());
   return s;
 }
 
@@ -486,7 +497,7 @@ std::string internal_header(const QFlight& q) {
        "\"target/fixed.hpp\"\n\n" +
        abi_assert() + "\nnamespace jezero::generated {\n\nusing target::Act;\n\n";
   s +=
-      fmt::format("extern const int16_t kTanhTable[{}];\nextern const int16_t kSigmoidTable[{}];\n",
+      fmt::format("extern const int32_t kTanhTable[{}];\nextern const int32_t kSigmoidTable[{}];\n",
                   target::kTableEntries, target::kTableEntries);
   s += "\n";
   for (const QAgent& a : q.agents)
@@ -506,10 +517,9 @@ std::string tables_file(const QFlight& q) {
   std::string s = banner(q, "tanh and sigmoid tables (Q12 in, Q15 out, 512 segments).");
   s +=
       "#include \"jezero_internal.hpp\"\n\n" + abi_assert() + "\nnamespace jezero::generated {\n\n";
-  s += "// tanh(-8 + s / 32) at Q15, s = 0..512\n" +
-       array("int16_t", fmt::format("kTanhTable"), q.tanh_table);
+  s += "// tanh(-8 + s / 32) at Q15, s = 0..512\n" + array("int32_t", "kTanhTable", q.tanh_table);
   s += "// sigmoid(-8 + s / 32) at Q15, s = 0..512\n" +
-       array("int16_t", "kSigmoidTable", q.sigmoid_table);
+       array("int32_t", "kSigmoidTable", q.sigmoid_table);
   s += "\n}  // namespace jezero::generated\n";
   return s;
 }

@@ -40,4 +40,16 @@ std::string QLayer::split_note() const {
                          : "";
 }
 
+std::string QDetector::plan_note() const {
+  switch (plan) {
+    case target::LstmPlan::Int32:
+      return "int32";
+    case target::LstmPlan::Split32:
+      return "int32: W x with weights split 8 + 8 bits, R h in one sum, rounded in int32";
+    case target::LstmPlan::Int64:
+      break;
+  }
+  return "int64 per product";
+}
+
 }  // namespace jezero::codegen

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "target/fixed.hpp"
+
 namespace jezero::codegen {
 
 enum class QAct { None, LeakyRelu, Relu, Tanh, Sigmoid };
@@ -109,8 +111,8 @@ struct QDetector {
   int x_frac = 0, w_frac = 0, r_frac = 0;  // acc frac = x_frac + w_frac = 15 + r_frac
   bool acc64 = false;
   double acc_bound = 0.0;
-  int block_x = 0, block_h = 0;        // with acc64: int32 blocks of W x and R h (as QLayer::block)
-  std::vector<std::int16_t> w;         // [4H][F], gates i, o, f, c
+  target::LstmPlan plan = target::LstmPlan::Int64;  // how the gates are summed (lstm_step)
+  std::vector<std::int16_t> w;         // [4H][F], gates i, o, f, c (emitted gate-minor)
   std::vector<std::int16_t> r;         // [4H][H]
   std::vector<std::int64_t> b;         // 4H at Q(acc frac)
   std::vector<QLayer> head;            // dense ReLU, dense Sigmoid
@@ -118,6 +120,8 @@ struct QDetector {
   std::vector<TensorInfo> tensors;
   int acc_frac() const { return x_frac + w_frac; }
   int shift() const { return acc_frac() - 12; }
+  // The plan in words, for the report and the generated array's comment.
+  std::string plan_note() const;
 };
 
 struct QFlight {

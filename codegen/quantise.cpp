@@ -14,6 +14,7 @@ namespace jezero::codegen {
 
 namespace {
 
+constexpr double kTwo30 = 1073741824.0;
 constexpr double kTwo31 = 2147483648.0;
 constexpr double kTwo62 = 4611686018427387904.0;
 
@@ -291,6 +292,32 @@ std::int32_t to_cm(double m) {
   return static_cast<std::int32_t>(std::llround(m * 100.0));
 }
 
+// The LSTM gates' accumulation plan (target::LstmPlan, docs/integer-spec.md
+// "The LSTM gates"): Int32 when the whole sum and its rounding offset stay
+// below 2^30; Split32 when, for every gate, the split sums of W x, b + R h
+// and the int32 rounding of target::lstm_step are proved within their
+// bounds; else Int64. x (SHAP) and h are taken as full int16.
+target::LstmPlan lstm_plan(const QDetector& d) {
+  if (d.acc_bound < kTwo30) return target::LstmPlan::Int32;
+  const int s = d.shift();
+  if (s < 8 || s > 30) return target::LstmPlan::Int64;
+  const int H = d.hidden, F = d.features;
+  for (int g = 0; g < 4 * H; ++g) {
+    double hi = 0.0, lo = 0.0;
+    double rh = std::abs(static_cast<double>(d.b[static_cast<std::size_t>(g)]));
+    for (int i = 0; i < F; ++i) {
+      const int w = d.w[static_cast<std::size_t>(g * F + i)];
+      hi += std::abs(w >> 8) * 32768.0;
+      lo += (w & 255) * 32768.0;
+    }
+    for (int j = 0; j < H; ++j) rh += std::abs(d.r[static_cast<std::size_t>(g * H + j)]) * 32768.0;
+    const double rem = std::ldexp(1.0, s) + std::ldexp(1.0, s - 1) + lo + rh;
+    if (hi >= std::ldexp(1.0, 29) || lo >= kTwo31 || rh >= kTwo31 || rem >= kTwo31)
+      return target::LstmPlan::Int64;
+  }
+  return target::LstmPlan::Split32;
+}
+
 }  // namespace
 
 int frac_for(double max_abs_value, int lo, int hi) {
@@ -533,18 +560,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     d.acc_bound = bound + std::ldexp(1.0, d.shift() - 1);
     if (d.acc_bound >= kTwo62) throw std::runtime_error("range analysis: detector LSTM");
     d.acc64 = d.acc_bound >= kTwo31;
-    // Blocks of W x (x: SHAP, int16) and of R h (h: Q15).
-    const Range full{-32768, 32767};
-    d.block_x =
-        d.acc64
-            ? plain_block(4 * H, F, full,
-                          [&](int g, int i) { return d.w[static_cast<std::size_t>(g * F + i)]; })
-            : 0;
-    d.block_h =
-        d.acc64
-            ? plain_block(4 * H, H, full,
-                          [&](int g, int j) { return d.r[static_cast<std::size_t>(g * H + j)]; })
-            : 0;
+    d.plan = lstm_plan(d);
   }
   double d1_max = 0.0;
   std::vector<double> d1;

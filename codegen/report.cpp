@@ -185,7 +185,7 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
     dm += l.macs();
   }
   s += fmt::format("| detector | {} | {} | - |\n", dp, dm);
-  s += fmt::format("| tables (tanh, sigmoid) | - | - | {} |\n\n", 4 * q.tanh_table.size());
+  s += fmt::format("| tables (tanh, sigmoid) | - | - | {} |\n\n", 8 * q.tanh_table.size());
   s += fmt::format(
       "RAM: GNC arena {} bytes (without liveness reuse {}) + wide head trace {} bytes; monitor "
       "arena {} bytes + wide head trace {} bytes + SHAP accumulator {} bytes.\n\n",
@@ -262,13 +262,9 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
   }
   s += fmt::format(
       "### SHAP and detector\n\nSHAP values Q{} (mean over the background in int64, Q16 weights). "
-      "LSTM: x Q{}, W Q{}, R Q{}, accumulator {} Q{} (proved max {:.4g} LSB{}); gates Q12 -> "
-      "tables -> Q15, cell Q12 (|c| <= 3 after 3 steps), h Q15. Threshold {} (Q15).\n\n",
-      q.shap_frac, d.x_frac, d.w_frac, d.r_frac, d.acc64 ? "int64" : "int32", d.acc_frac(),
-      d.acc_bound,
-      d.acc64 ? fmt::format("; W x {}, R h {}", accumulation(true, d.block_x, "inputs"),
-                            accumulation(true, d.block_h, "inputs"))
-              : "",
+      "LSTM: x Q{}, W Q{}, R Q{}, accumulator Q{} (proved max {:.4g} LSB), summed {}; gates "
+      "Q12 -> tables -> Q15, cell Q12 (|c| <= 3 after 3 steps), h Q15. Threshold {} (Q15).\n\n",
+      q.shap_frac, d.x_frac, d.w_frac, d.r_frac, d.acc_frac(), d.acc_bound, d.plan_note(),
       d.threshold_q15);
   layer_table(s, d.head);
   s += "\n";

@@ -7,15 +7,15 @@
 #include "jezero_flight.hpp"
 #include "target/fixed.hpp"
 
-static_assert(jezero::target::kAbiVersion == 5, "Regenerate: generated for target ABI 5");
-static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
+static_assert(jezero::target::kAbiVersion == 6, "Regenerate: generated for target ABI 6");
+static_assert(jezero::target::kTableVersion == 2, "Regenerate: generated for table version 2");
 
 namespace jezero::generated {
 
 using target::Act;
 
-extern const int16_t kTanhTable[513];
-extern const int16_t kSigmoidTable[513];
+extern const int32_t kTanhTable[513];
+extern const int32_t kSigmoidTable[513];
 
 void agent1_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,
                      int32_t* wide, int16_t* features);

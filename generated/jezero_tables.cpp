@@ -3,13 +3,13 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 5, "Regenerate: generated for target ABI 5");
-static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
+static_assert(jezero::target::kAbiVersion == 6, "Regenerate: generated for target ABI 6");
+static_assert(jezero::target::kTableVersion == 2, "Regenerate: generated for table version 2");
 
 namespace jezero::generated {
 
 // tanh(-8 + s / 32) at Q15, s = 0..512
-const int16_t kTanhTable[513] = {
+const int32_t kTanhTable[513] = {
     -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768,
     -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768,
     -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768, -32768,
@@ -55,7 +55,7 @@ const int16_t kTanhTable[513] = {
     32767, 32767, 32767, 32767, 32767, 32767, 32767, 32767, 32767,
 };
 // sigmoid(-8 + s / 32) at Q15, s = 0..512
-const int16_t kSigmoidTable[513] = {
+const int32_t kSigmoidTable[513] = {
     11, 11, 12, 12, 12, 13, 13, 14, 14, 15, 15, 15,
     16, 16, 17, 18, 18, 19, 19, 20, 21, 21, 22, 23,
     23, 24, 25, 26, 26, 27, 28, 29, 30, 31, 32, 33,

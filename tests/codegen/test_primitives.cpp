@@ -44,15 +44,18 @@ TEST(Primitives, TablesEveryInt16) {
   EXPECT_EQ(tanh_t[256], 0);      // tanh(0)
   EXPECT_EQ(sig_t[256], 16384);   // sigmoid(0) = 0.5
   EXPECT_EQ(tanh_t[512], 32767);  // tanh(8) saturates at Q15
-  EXPECT_EQ(t::table_lookup(tanh_t.data(), 0), 0);
-  EXPECT_EQ(t::table_lookup(sig_t.data(), 0), 16384);
+  // The flight code's tables are int32 arrays of the same values (table version 2).
+  const std::vector<std::int32_t> tanh32(tanh_t.begin(), tanh_t.end()),
+      sig32(sig_t.begin(), sig_t.end());
+  EXPECT_EQ(t::table_lookup(tanh32.data(), 0), 0);
+  EXPECT_EQ(t::table_lookup(sig32.data(), 0), 16384);
   // Halfway between entries 256 and 257 (x = 64 / 4096): the interpolated mean.
-  EXPECT_EQ(t::table_lookup(tanh_t.data(), 64), (tanh_t[256] + tanh_t[257] + 1) / 2);
+  EXPECT_EQ(t::table_lookup(tanh32.data(), 64), (tanh_t[256] + tanh_t[257] + 1) / 2);
   int ties = 0;
   for (int x = -32768; x <= 32767; ++x) {
     const auto v = static_cast<std::int16_t>(x);
-    ASSERT_EQ(t::table_lookup(tanh_t.data(), v), ref::lookup(tanh_t, v)) << "x = " << x;
-    ASSERT_EQ(t::table_lookup(sig_t.data(), v), ref::lookup(sig_t, v)) << "x = " << x;
+    ASSERT_EQ(t::table_lookup(tanh32.data(), v), ref::lookup(tanh_t, v)) << "x = " << x;
+    ASSERT_EQ(t::table_lookup(sig32.data(), v), ref::lookup(sig_t, v)) << "x = " << x;
     const int u = x + 32768, s = u >> 7, f = u & 127;
     ties += ((tanh_t[static_cast<std::size_t>(s + 1)] - tanh_t[static_cast<std::size_t>(s)]) * f) %
                 128 ==
@@ -364,6 +367,94 @@ TEST(Primitives, ConvSplitWeightsAgree) {
           x.data(), w.data(), b.data(), shift, act, y.data());
       ASSERT_EQ(y, expect) << "as generated (vector target: " << t::kVectorInt32 << "), trial "
                            << trial;
+    }
+  }
+}
+
+// One LSTM step from the spec: int64 sums over row-major [4H][I] and
+// [4H][H] weights, the reference's rounding and table lookup.
+template <int I, int H>
+void lstm_naive(const std::vector<std::int16_t>& x, const std::vector<std::int16_t>& w,
+                const std::vector<std::int16_t>& r, const std::vector<std::int64_t>& b, int shift,
+                const std::vector<std::int16_t>& sig, const std::vector<std::int16_t>& tnh,
+                std::vector<std::int16_t>& h, std::vector<std::int16_t>& c) {
+  std::vector<std::int64_t> gate(4 * H);
+  for (int g = 0; g < 4 * H; ++g) {
+    std::int64_t acc = b[static_cast<std::size_t>(g)];
+    for (int i = 0; i < I; ++i)
+      acc += std::int64_t{x[static_cast<std::size_t>(i)]} * w[static_cast<std::size_t>(g * I + i)];
+    for (int j = 0; j < H; ++j)
+      acc += std::int64_t{h[static_cast<std::size_t>(j)]} * r[static_cast<std::size_t>(g * H + j)];
+    const std::int16_t pre = ref::saturate(ref::round_shift(acc, shift));
+    gate[static_cast<std::size_t>(g)] = ref::lookup(g < 3 * H ? sig : tnh, pre);
+  }
+  for (int j = 0; j < H; ++j) {
+    const auto J = static_cast<std::size_t>(j), Hs = static_cast<std::size_t>(H);
+    c[J] = ref::saturate(ref::round_shift(gate[2 * Hs + J] * c[J], 15) +
+                         ref::round_shift(gate[J] * gate[3 * Hs + J], 18));
+    h[J] = ref::saturate(ref::round_shift(gate[Hs + J] * ref::lookup(tnh, c[J]), 15));
+  }
+}
+
+// The three accumulation plans of lstm_step against the spec, each on
+// weights inside the bounds the generator proves for it (codegen/quantise.cpp
+// lstm_plan), full-range inputs and state, and three steps of recurrence.
+TEST(Primitives, LstmPlansAgree) {
+  constexpr int I = 16, H = 8, G = 4 * H;
+  const auto sig = make_table(QAct::Sigmoid), tnh = make_table(QAct::Tanh);
+  const std::vector<std::int32_t> sig32(sig.begin(), sig.end()), tnh32(tnh.begin(), tnh.end());
+  Lcg next{777ULL};
+  const auto draw = [&](int lim) { return static_cast<std::int16_t>(next() % (2 * lim) - lim); };
+  for (const t::LstmPlan plan : {t::LstmPlan::Int32, t::LstmPlan::Split32, t::LstmPlan::Int64}) {
+    // Int32: |acc| < 2^30 with x, h up to 2^15; Split32: R h and the bias
+    // within int32, W x full range; Int64: everything full range.
+    const int w_lim = plan == t::LstmPlan::Int32 ? 1024 : 32768;
+    const int r_lim = plan == t::LstmPlan::Int64 ? 32768 : 1024;
+    // Shifts that put typical pre-activations inside the tables' [-8, 8).
+    const int shift = plan == t::LstmPlan::Int32 ? 16 : plan == t::LstmPlan::Split32 ? 20 : 24;
+    const std::int64_t b_lim = plan == t::LstmPlan::Int64 ? (std::int64_t{1} << 36) : (1 << 24);
+    for (int trial = 0; trial < 30; ++trial) {
+      std::vector<std::int16_t> w(G * I), r(G * H), h(H), c(H);
+      std::vector<std::int64_t> b(G);
+      for (auto& v : w)
+        v = trial < 3 ? static_cast<std::int16_t>(next() % 2 ? w_lim - 1 : -w_lim) : draw(w_lim);
+      for (auto& v : r) v = draw(r_lim);
+      for (auto& v : b)
+        v = static_cast<std::int64_t>(next() % static_cast<std::uint64_t>(2 * b_lim)) - b_lim;
+      for (auto& v : h) v = draw(32768);
+      for (auto& v : c) v = draw(32768);
+      std::vector<std::int16_t> wt(w.size()), rt(r.size());
+      for (int g = 0; g < G; ++g) {
+        for (int i = 0; i < I; ++i)
+          wt[static_cast<std::size_t>(i * G + g)] = w[static_cast<std::size_t>(g * I + i)];
+        for (int j = 0; j < H; ++j)
+          rt[static_cast<std::size_t>(j * G + g)] = r[static_cast<std::size_t>(g * H + j)];
+      }
+      std::vector<std::int16_t> h_ref = h, c_ref = c, h_t = h, c_t = c, gates(G);
+      for (int step = 0; step < 3; ++step) {
+        std::vector<std::int16_t> x(I);
+        for (auto& v : x)
+          v = trial < 3 ? static_cast<std::int16_t>(next() % 2 ? 32767 : -32768) : draw(32768);
+        lstm_naive<I, H>(x, w, r, b, shift, sig, tnh, h_ref, c_ref);
+        if (plan == t::LstmPlan::Int64) {
+          t::lstm_step<I, H, t::LstmPlan::Int64>(x.data(), wt.data(), rt.data(), b.data(), shift,
+                                                 sig32.data(), tnh32.data(), h_t.data(), c_t.data(),
+                                                 gates.data());
+        } else {
+          const std::vector<std::int32_t> b32(b.begin(), b.end());
+          if (plan == t::LstmPlan::Int32)
+            t::lstm_step<I, H, t::LstmPlan::Int32>(x.data(), wt.data(), rt.data(), b32.data(),
+                                                   shift, sig32.data(), tnh32.data(), h_t.data(),
+                                                   c_t.data(), gates.data());
+          else
+            t::lstm_step<I, H, t::LstmPlan::Split32>(x.data(), wt.data(), rt.data(), b32.data(),
+                                                     shift, sig32.data(), tnh32.data(), h_t.data(),
+                                                     c_t.data(), gates.data());
+        }
+        ASSERT_EQ(h_t, h_ref) << "plan " << static_cast<int>(plan) << ", trial " << trial
+                              << ", step " << step;
+        ASSERT_EQ(c_t, c_ref) << "plan " << static_cast<int>(plan) << ", trial " << trial;
+      }
     }
   }
 }

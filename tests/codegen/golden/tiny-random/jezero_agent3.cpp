@@ -3,8 +3,8 @@
 // Do not edit: regenerate with `jezero codegen BUNDLE --out DIR` (docs/codegen.md).
 #include "jezero_internal.hpp"
 
-static_assert(jezero::target::kAbiVersion == 5, "Regenerate: generated for target ABI 5");
-static_assert(jezero::target::kTableVersion == 1, "Regenerate: generated for table version 1");
+static_assert(jezero::target::kAbiVersion == 6, "Regenerate: generated for target ABI 6");
+static_assert(jezero::target::kTableVersion == 2, "Regenerate: generated for table version 2");
 
 namespace jezero::generated {
 
