@@ -391,11 +391,13 @@ void run_infer(const InferOptions& o) {
     md += "\n";
   }
   md +=
-      "\nGenerated fixed: the flight flags (-O2, generic x86-64), as WCET times it; the native "
-      "column is the same code at -O3 -march=native, the vector units OpenCV dispatches to at "
-      "run time. Host cycles/MAC: the flight-flag build. Anchor: X-CUBE-AI on Cortex-M7, about "
-      "1.2 cycles per MAC end to end (MLPerf Tiny ResNet-8). QEMU counts instructions, not "
-      "cycles.\n\n";
+      "\nGenerated fixed: the flight flags (-O2, generic x86-64: SSE2), as WCET builds it; the "
+      "native column is the same code at -O3 -march=native, the vector units OpenCV and Eigen "
+      "use on this machine, and so the comparison with them. Every network is timed in a loop "
+      "of its own (medians per call, batch 1), the peers as the generated code; the flight "
+      "pattern with cold caches is `jezero wcet`'s. Host cycles/MAC: the flight-flag build. "
+      "Anchor: X-CUBE-AI on Cortex-M7, about 1.2 cycles per MAC end to end (MLPerf Tiny "
+      "ResNet-8). QEMU counts instructions, not cycles.\n\n";
   md +=
       "## DeepSHAP cost against background size\n\n| agent | background | size | float DeepSHAP "
       "(us) | generated shap_step (us) | detector accuracy |\n|---|---|---|---|---|---|\n";

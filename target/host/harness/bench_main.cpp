@@ -3,6 +3,13 @@
 // (DeepSHAP against the bundle's background) and detector_step, each timed
 // call by call on the recorded inputs, pinned to one core. Prints JSON:
 // the median and minimum ns per network and the calls timed.
+//
+// Each network is timed in a loop of its own, as the float peers are (their
+// weights stay in the caches between calls). Interleaved, each network
+// found the caches full of the others' weights: back to back on the same
+// inputs at -O3 -march=native, the GNC step took 1.3-1.45 times and the
+// detector up to 1.9 times its time alone. The flight pattern, cold caches
+// included, is what `jezero wcet` times.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -44,19 +51,41 @@ int main(int argc, char** argv) try {
   const auto pin = jezero::wcet::pin_to_core(std::stoi(argv[3]));
   std::map<int, Times> gnc, shap;
   Times det;
-  std::int16_t features[gen::kFeatures], actions[gen::kActions], s[gen::kActions * gen::kFeatures];
-  volatile std::int32_t sink = 0;
-  for (int r = 0; r < repeat; ++r) {
-    for (const auto& in : inputs) {
-      std::int32_t agent = 0;
-      time_call(gnc[gen::select_agent(in.altitude_cm)], [&] {
-        agent = gen::gnc_step(in.frame_t.data(), in.frame_prev.data(), in.altitude_cm, features,
-                              actions);
-      });
-      time_call(shap[agent], [&] { sink = sink + gen::shap_step(agent, features, s); });
-      time_call(det, [&] { sink = sink + gen::detector_step(s); });
-    }
+  const std::size_t n = inputs.size();
+  const auto F = static_cast<std::size_t>(gen::kFeatures);
+  const auto S = static_cast<std::size_t>(gen::kActions * gen::kFeatures);
+  // Untimed pass: each record's agent, features and SHAP, the inputs of the
+  // later loops.
+  std::vector<std::int32_t> agent(n);
+  std::vector<std::int16_t> features(n * F), shap_values(n * S);
+  std::int16_t actions[gen::kActions];
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& in = inputs[i];
+    agent[i] = gen::gnc_step(in.frame_t.data(), in.frame_prev.data(), in.altitude_cm,
+                             &features[i * F], actions);
+    if (gen::shap_step(agent[i], &features[i * F], &shap_values[i * S]) != 0)
+      throw std::runtime_error("shap_step refused agent " + std::to_string(agent[i]));
   }
+  volatile std::int32_t sink = 0;
+  std::int16_t f[gen::kFeatures], s[gen::kActions * gen::kFeatures];
+  for (int k = 1; k <= gen::kAgents; ++k)
+    for (int r = 0; r < repeat; ++r)
+      for (std::size_t i = 0; i < n; ++i) {
+        if (agent[i] != k) continue;
+        const auto& in = inputs[i];
+        time_call(gnc[k], [&] {
+          sink = sink +
+                 gen::gnc_step(in.frame_t.data(), in.frame_prev.data(), in.altitude_cm, f, actions);
+        });
+      }
+  for (int k = 1; k <= gen::kAgents; ++k)
+    for (int r = 0; r < repeat; ++r)
+      for (std::size_t i = 0; i < n; ++i)
+        if (agent[i] == k)
+          time_call(shap[k], [&] { sink = sink + gen::shap_step(k, &features[i * F], s); });
+  for (int r = 0; r < repeat; ++r)
+    for (std::size_t i = 0; i < n; ++i)
+      time_call(det, [&] { sink = sink + gen::detector_step(&shap_values[i * S]); });
   nlohmann::json out;
   out["pinned"] = pin.ok;
   for (auto& [k, t] : gnc) out["gnc"][std::to_string(k)] = t.json();
