@@ -26,6 +26,7 @@ void register_train_detector(CLI::App& app) {
     std::string data;
     std::string stage = "all";
     int benign_samples = 0;
+    int after_attack_samples = 0;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd =
@@ -48,6 +49,11 @@ void register_train_detector(CLI::App& app) {
                   "brightness), as negatives; 0: the paper's data set")
       ->check(CLI::Range(0, 100000000))
       ->capture_default_str();
+  cmd->add_option("--after-attack-samples", o->after_attack_samples,
+                  "extra clean frames from after each attack (the attacked flight flown on "
+                  "with a clean camera), as negatives; 0: none")
+      ->check(CLI::Range(0, 100000000))
+      ->capture_default_str();
   cmd->callback([o] {
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, -1);
@@ -58,7 +64,10 @@ void register_train_detector(CLI::App& app) {
     const std::string command =
         "jezero train-detector " + o->bundle + " --scenario " + o->scenario + " --data " + o->data +
         " --stage " + o->stage +
-        (o->benign_samples > 0 ? " --benign-samples " + std::to_string(o->benign_samples) : "");
+        (o->benign_samples > 0 ? " --benign-samples " + std::to_string(o->benign_samples) : "") +
+        (o->after_attack_samples > 0
+             ? " --after-attack-samples " + std::to_string(o->after_attack_samples)
+             : "");
     if (o->stage != "detector") {
       auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
       trainer::ShapDatasetOptions d;
@@ -66,6 +75,7 @@ void register_train_detector(CLI::App& app) {
       d.out_dir = o->data;
       d.command_line = command;
       d.benign_samples = o->benign_samples;
+      d.after_attack_samples = o->after_attack_samples;
       trainer::make_shap_dataset(sc, terrain, d);
     }
     if (o->stage != "data") trainer::train_detectors(sc, o->data, o->bundle, command);

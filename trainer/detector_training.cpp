@@ -311,9 +311,8 @@ nlohmann::json per_eps(const ShapDataset& d, const std::vector<std::size_t>& row
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const std::size_t i = rows[k];
     const bool attack = d.attacked[i] != 0, alarm = p[k] > threshold;
-    auto& e = c[attack             ? fmt::format("{:g}", d.eps_255[i])
-                : d.benign[i] != 0 ? std::string("benign")
-                                   : std::string("clean")];
+    auto& e =
+        c[attack ? fmt::format("{:g}", d.eps_255[i]) : std::string(clean_kind_name(d.benign[i]))];
     e.first += alarm == attack ? 1 : 0;
     ++e.second;
   }

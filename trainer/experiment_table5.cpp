@@ -20,12 +20,14 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
   const nn::Bundle b = nn::read_bundle(bundle_dir);
   nn::Detector<float> det = nn::detector_from_graph(b.detector, b.arch, b.detector_file);
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
-  // The paper's figures are on clean and attacked frames; the benign
-  // negatives a data set may add (--benign-samples) are scored apart.
-  std::vector<std::size_t> train, test, benign_test;
+  // The paper's figures are on clean and attacked frames; the extra
+  // negatives a data set may add (--benign-samples, --after-attack-samples)
+  // are scored apart, by kind.
+  std::vector<std::size_t> train, test;
+  std::map<int, std::vector<std::size_t>> extra_test;
   for (std::size_t i = 0; i < d.size(); ++i) {
-    if (d.benign[i] != 0) {
-      if (d.split[i] == kSplitTest) benign_test.push_back(i);
+    if (d.benign[i] != kCleanFlight) {
+      if (d.split[i] == kSplitTest) extra_test[d.benign[i]].push_back(i);
       continue;
     }
     (d.split[i] == kSplitTest ? test : train).push_back(i);
@@ -48,10 +50,9 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
     a.first += ok;
     ++a.second;
   }
-  if (!benign_test.empty()) {
-    const std::vector<float> pb =
-        predict(det, detector_inputs(d, benign_test, DetectorInput::kShap));
-    auto& e = by_eps["benign"];
+  for (const auto& [kind, rows] : extra_test) {
+    const std::vector<float> pb = predict(det, detector_inputs(d, rows, DetectorInput::kShap));
+    auto& e = by_eps[clean_kind_name(kind)];
     for (const float v : pb) e.first += v > thr ? 0 : 1;
     e.second = static_cast<int>(pb.size());
   }
@@ -117,7 +118,7 @@ std::string table5_markdown(const nlohmann::json& r) {
   std::vector<std::string> keys;
   for (const auto& [k, v] : o["test_per_eps"].items()) keys.push_back(k);
   const auto rank = [](const std::string& k) {
-    return k == "clean" ? 1e9 : k == "benign" ? 2e9 : std::stod(k);
+    return k == "clean" ? 1e9 : k == "benign" ? 2e9 : k == "after_attack" ? 3e9 : std::stod(k);
   };
   std::sort(keys.begin(), keys.end(),
             [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
@@ -126,7 +127,8 @@ std::string table5_markdown(const nlohmann::json& r) {
     s += fmt::format("| {} | {} | {} |\n",
                      k == "clean"    ? "clean"
                      : k == "benign" ? "clean, benign perturbation (not in the accuracies above)"
-                                     : "eps " + k + "/255",
+                     : k == "after_attack" ? "clean, after an attack (not in the accuracies above)"
+                                           : "eps " + k + "/255",
                      v["n"].get<int>(), pct(v["accuracy"].get<double>()));
   }
   s += "\n| agent | n | test accuracy |\n|---|---|---|\n";

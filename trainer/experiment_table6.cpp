@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -43,6 +44,20 @@ struct Tally {
     }
   }
 };
+
+// The false-alarm rates of one eps's FGSM flights, by phase and by agent.
+nlohmann::json false_alarms_json(const std::array<std::pair<int, int>, 2>& phase,
+                                 const std::map<int, std::pair<int, int>>& agent) {
+  const auto rate = [](const std::pair<int, int>& c) {
+    return c.second > 0 ? static_cast<double>(c.first) / c.second : 0.0;
+  };
+  nlohmann::json by_agent = nlohmann::json::object();
+  for (const auto& [k, c] : agent)
+    by_agent[std::to_string(k)] = {{"rate", rate(c)}, {"frames", c.second}};
+  return {{"before_attack", {{"rate", rate(phase[0])}, {"frames", phase[0].second}}},
+          {"after_attack", {{"rate", rate(phase[1])}, {"frames", phase[1].second}}},
+          {"by_agent", by_agent}};
+}
 
 }  // namespace
 
@@ -133,6 +148,11 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
     int missed = 0;
     double shift_fgsm = 0, shift_noise = 0, shift_pgd = 0;
     int pgd_attacked = 0;
+    // Where the false alarms of the FGSM flights are: clean frames before
+    // the attack, after it (a state the attack pushed the lander into, seen
+    // through a clean camera), and by the agent flying.
+    std::array<std::pair<int, int>, 2> fa_phase{};  // {alarms, frames}: before, after
+    std::map<int, std::pair<int, int>> fa_agent;
     for (int i = 0; i < o.episodes; ++i) {
       const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(i);
       const auto [length, clean_landed] = clean_flight(seed);
@@ -163,7 +183,16 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         all_fgsm.add(r);
         int in_window = 0, first = -1;
         for (const FrameRecord& f : r.frames) {
-          if (!f.attacked) continue;
+          if (!f.attacked) {
+            if (std::isnan(f.p_attack)) continue;
+            auto& ph = fa_phase[f.step < onset ? 0 : 1];
+            auto& ag = fa_agent[f.agent];
+            ph.first += f.alarm ? 1 : 0;
+            ++ph.second;
+            ag.first += f.alarm ? 1 : 0;
+            ++ag.second;
+            continue;
+          }
           if (first < 0 && f.alarm) first = in_window;
           ++in_window;
         }
@@ -228,6 +257,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         {"fpr", m.fpr},
         {"auroc", m.auroc},
         {"tpr_at_1pct_fpr", m.tpr_at_1pct_fpr},
+        {"false_alarms", false_alarms_json(fa_phase, fa_agent)},
         {"detection_delay_steps", to_json(ds)},
         {"attacks_never_detected", missed},
         {"pgd_tpr", mp.tpr},
@@ -347,6 +377,22 @@ std::string table6_markdown(const nlohmann::json& r) {
       pct(a["landing_success_holding_command"].get<double>()),
       pct(a["detection_accuracy"].get<double>()), a["auroc"].get<double>(),
       pct(a["tpr_at_1pct_fpr"].get<double>()));
+  s += "\nWhere the FPR's false alarms are (clean frames of the FGSM flights): before the "
+       "attack, after it (the camera clean again, the lander where the attack left it), and by "
+       "the agent flying.\n\n| eps | before the attack | after it | agent 1 | agent 2 | agent 3 "
+       "|\n|---|---|---|---|---|---|\n";
+  for (const auto& row : r["rows"]) {
+    if (!row.contains("false_alarms")) continue;
+    const auto& fa = row["false_alarms"];
+    const auto cell = [&](const nlohmann::json& c) {
+      return fmt::format("{} of {}", pct(c["rate"].get<double>()), c["frames"].get<int>());
+    };
+    std::string agents;
+    for (const char* k : {"1", "2", "3"})
+      agents += " " + (fa["by_agent"].contains(k) ? cell(fa["by_agent"][k]) : "-") + " |";
+    s += fmt::format("| {:g}/255 | {} | {} |{}\n", row["eps_255"].get<double>(),
+                     cell(fa["before_attack"]), cell(fa["after_attack"]), agents);
+  }
   const auto& nav = r["navigation"];
   s += fmt::format(
       "\nRecovery: after a detection the executive distrusts the camera for {} steps (renewed "

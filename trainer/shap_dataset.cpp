@@ -107,14 +107,21 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
     if (d.agent.back() < 1 || d.agent.back() > 64 ||
         (d.attacked.back() != 0 && d.attacked.back() != 1) ||
         (d.split.back() != kSplitTrain && d.split.back() != kSplitTest) ||
-        (d.benign.back() != 0 && (d.benign.back() != 1 || d.attacked.back() != 0)))
+        (d.benign.back() != kCleanFlight &&
+         ((d.benign.back() != kBenignPerturbation && d.benign.back() != kAfterAttack) ||
+          d.attacked.back() != 0)))
       throw InputError(file, "record " + std::to_string(i),
-                       "agent, attack flag, split or benign flag invalid (expected agent 1..64, "
-                       "flags 0 or 1, benign only on clean frames)");
+                       "agent, attack flag, split or clean-kind flag invalid (expected agent "
+                       "1..64, attack and split flags 0 or 1, a clean kind 0..2 only on clean "
+                       "frames)");
   }
   if (in.peek() != std::char_traits<char>::eof())
     throw InputError(file, "", "trailing bytes after the last record");
   return d;
+}
+
+const char* clean_kind_name(int kind) {
+  return kind == kBenignPerturbation ? "benign" : kind == kAfterAttack ? "after_attack" : "clean";
 }
 
 const nn::Background& agent_background(const nn::Bundle& b, int agent) {
@@ -129,7 +136,7 @@ constexpr double kBenignBrightnessMax = 0.15;
 
 // Everything a chunk depends on: a chunk made under another plan is refused.
 std::string plan_hash(const sim::Scenario& sc, const std::string& bundle_manifest_sha,
-                      int benign_samples) {
+                      int benign_samples, int after_attack_samples) {
   const sim::DetectorParams& p = sc.detector;
   std::ostringstream s;
   s << bundle_manifest_sha << ' ' << sc.sha256 << ' ' << p.seed << ' ' << p.attack_steps << ' '
@@ -137,6 +144,7 @@ std::string plan_hash(const sim::Scenario& sc, const std::string& bundle_manifes
     << p.train_fraction;
   for (double e : p.eps_255) s << ' ' << e;
   if (benign_samples > 0) s << " benign " << benign_samples;  // older plans stay valid
+  if (after_attack_samples > 0) s << " after " << after_attack_samples;
   return sha256_hex(s.str());
 }
 
@@ -149,7 +157,8 @@ std::uint64_t flight_seed(std::uint64_t seed, int flight) {
 
 // Flies one chunk of flights; returns its frames.
 ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgents& agents,
-                      int chunk, double clean_per_attacked, double benign_per_attacked) {
+                      int chunk, double clean_per_attacked, double benign_per_attacked,
+                      double after_per_attacked) {
   const sim::DetectorParams& p = sc.detector;
   ShapDataset d;
   d.features = agents.explainers.front().features();
@@ -180,7 +189,8 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
     LoopOptions att;
     att.tamper = &tamper;
     att.window = {onset, p.attack_steps};
-    att.stop_at_step = onset + p.attack_steps;
+    const int want_after = static_cast<int>(after_per_attacked * p.attack_steps + 0.5);
+    att.stop_at_step = onset + p.attack_steps + want_after;
     att.keep_features = true;
     const LoopResult hit = fly_in_loop(env, seed, agents, policy, att);
 
@@ -199,7 +209,12 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
       d.eps_255.push_back(attacked ? static_cast<float>(eps_255) : 0.0f);
     };
     for (const FrameRecord& fr : hit.frames) {
-      if (fr.attacked) add(fr, true);
+      if (fr.attacked) {
+        add(fr, true);
+      } else if (fr.step >= onset + p.attack_steps) {
+        add(fr, false);
+        d.benign.back() = kAfterAttack;
+      }
     }
     // Clean frames: as many as the quotas' ratio asks per attacked frame of a
     // full window, drawn at random from the whole clean flight.
@@ -232,7 +247,7 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
       for (const FrameRecord& fr : fly_in_loop(env, seed, agents, policy, ben).frames) {
         if (!fr.attacked || taken++ >= want_benign) continue;  // attacked: inside the window
         add(fr, false);
-        d.benign.back() = 1;
+        d.benign.back() = kBenignPerturbation;
       }
     }
   }
@@ -252,7 +267,7 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
   for (const auto& [file, sha] : agents.bundle.file_sha256)
     if (file != agents.bundle.detector_file) bundle_sha += file + ":" + sha + " ";
   bundle_sha = sha256_hex(bundle_sha);
-  const std::string plan = plan_hash(sc, bundle_sha, opt.benign_samples);
+  const std::string plan = plan_hash(sc, bundle_sha, opt.benign_samples, opt.after_attack_samples);
   const std::filesystem::path chunks = opt.out_dir / "chunks";
   std::filesystem::create_directories(chunks);
   const std::filesystem::path plan_file = opt.out_dir / "plan.sha256";
@@ -274,15 +289,20 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
       static_cast<double>(p.clean_samples) / (static_cast<double>(p.attacked_per_eps) * n_eps);
   const double benign_per_attacked =
       static_cast<double>(opt.benign_samples) / (static_cast<double>(p.attacked_per_eps) * n_eps);
+  const double after_per_attacked = static_cast<double>(opt.after_attack_samples) /
+                                    (static_cast<double>(p.attacked_per_eps) * n_eps);
   std::map<float, int> attacked_count;
-  int clean_count = 0, benign_count = 0;
+  int clean_count = 0, benign_count = 0, after_count = 0;
   auto quotas_met = [&] {
-    if (clean_count < p.clean_samples || benign_count < opt.benign_samples) return false;
+    if (clean_count < p.clean_samples || benign_count < opt.benign_samples ||
+        after_count < opt.after_attack_samples)
+      return false;
     for (double e : p.eps_255)
       if (attacked_count[static_cast<float>(e)] < p.attacked_per_eps) return false;
     return true;
   };
   const std::int64_t total = static_cast<std::int64_t>(p.clean_samples) + opt.benign_samples +
+                             opt.after_attack_samples +
                              static_cast<std::int64_t>(p.attacked_per_eps) * n_eps;
   Progress progress("SHAP data set", total, "frames");
   ShapDataset all;
@@ -295,21 +315,25 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
     if (std::filesystem::exists(f)) {
       part = read_shap_file(f);
     } else {
-      part = fly_chunk(sc, env, agents, chunk, clean_per_attacked, benign_per_attacked);
+      part = fly_chunk(sc, env, agents, chunk, clean_per_attacked, benign_per_attacked,
+                       after_per_attacked);
       write_shap_file(f, part);
     }
     for (std::size_t i = 0; i < part.size(); ++i) {
       if (part.attacked[i] != 0) {
         ++attacked_count[part.eps_255[i]];
-      } else if (part.benign[i] != 0) {
+      } else if (part.benign[i] == kBenignPerturbation) {
         ++benign_count;
+      } else if (part.benign[i] == kAfterAttack) {
+        ++after_count;
       } else {
         ++clean_count;
       }
     }
     parts.push_back(std::move(part));
-    std::int64_t done =
-        std::min(clean_count, p.clean_samples) + std::min(benign_count, opt.benign_samples);
+    std::int64_t done = std::min(clean_count, p.clean_samples) +
+                        std::min(benign_count, opt.benign_samples) +
+                        std::min(after_count, opt.after_attack_samples);
     for (double e : p.eps_255)
       done += std::min(attacked_count[static_cast<float>(e)], p.attacked_per_eps);
     progress.update(done, fmt::format("chunk {}", chunk));
@@ -320,13 +344,15 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
   all.features = parts.front().features;
   all.actions = parts.front().actions;
   std::map<float, int> taken;
-  int clean_taken = 0, benign_taken = 0;
+  int clean_taken = 0, benign_taken = 0, after_taken = 0;
   for (const ShapDataset& part : parts) {
     for (std::size_t i = 0; i < part.size(); ++i) {
       if (part.attacked[i] != 0) {
         if (taken[part.eps_255[i]]++ < p.attacked_per_eps) all.append(part, i);
-      } else if (part.benign[i] != 0) {
+      } else if (part.benign[i] == kBenignPerturbation) {
         if (benign_taken++ < opt.benign_samples) all.append(part, i);
+      } else if (part.benign[i] == kAfterAttack) {
+        if (after_taken++ < opt.after_attack_samples) all.append(part, i);
       } else if (clean_taken++ < p.clean_samples) {
         all.append(part, i);
       }
@@ -341,8 +367,7 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
     ++by[split];
     ++by[fmt::format("agent{}", all.agent[i])];
     ++by[all.attacked[i] != 0 ? fmt::format("eps_{:g}", all.eps_255[i])
-         : all.benign[i] != 0 ? std::string("benign")
-                              : std::string("clean")];
+                              : std::string(clean_kind_name(all.benign[i]))];
   }
   for (const auto& [k, v] : by) counts[k] = v;
   nlohmann::json j = {{"format", "jezero-shap-dataset"},
@@ -358,6 +383,7 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
                       {"attack_steps", p.attack_steps},
                       {"eps_255", p.eps_255},
                       {"benign_samples", opt.benign_samples},
+                      {"after_attack_samples", opt.after_attack_samples},
                       {"seed", p.seed},
                       {"bundle", opt.bundle_dir.string()},
                       {"bundle_agents_sha256", bundle_sha},

@@ -23,6 +23,9 @@ namespace jezero::trainer {
 inline constexpr char kShapMagic[9] = "JZSHAP02";
 inline constexpr char kShapMagicV1[9] = "JZSHAP01";
 inline constexpr int kSplitTrain = 0, kSplitTest = 1;
+inline constexpr int kCleanFlight = 0, kBenignPerturbation = 1, kAfterAttack = 2;
+// "clean", "benign" or "after_attack": the key the reports use.
+const char* clean_kind_name(int kind);
 
 // Struct of arrays, one entry per frame.
 struct ShapDataset {
@@ -31,8 +34,10 @@ struct ShapDataset {
   std::vector<float> shap;  // N x (A F): row-major, action by action
   std::vector<float> raw;   // N x F: the agent's features on the frame it saw
   std::vector<std::int32_t> flight, step, agent, attacked, split;
-  // 1: a clean frame seen through a benign perturbation (noise, brightness:
-  // not an attack, so a negative for the detector); 0 otherwise.
+  // The kind of a clean frame (attacked == 0), a negative for the detector:
+  // kCleanFlight, kBenignPerturbation (seen through noise or a brightness
+  // change: not an attack) or kAfterAttack (the camera clean again, the
+  // lander where an attack left it). Always 0 on attacked frames.
   std::vector<std::int32_t> benign;
   std::vector<float> eps_255;  // 0 for clean frames
 
@@ -56,6 +61,10 @@ struct ShapDatasetOptions {
   // eps] and brightness changes uniform in +-15 %; blur is left out, so that
   // table6's blur row measures a perturbation the detector never saw.
   int benign_samples = 0;
+  // Clean frames from after each attack window (the attacked flight flown
+  // on with a clean camera), as extra negatives (0: none). In-loop false
+  // alarms come there too (docs/attacks-and-detector.md).
+  int after_attack_samples = 0;
 };
 
 // Generates (or resumes) the data set the scenario's [detector] describes;

@@ -41,14 +41,15 @@ sum=$(sha256sum "$work/data/dataset.bin" | cut -d' ' -f1)
 "$jezero" experiment table5 "$work/bundle" --data "$work/data" --out "$work/out" > "$work/t5.txt"
 grep -q "97.16 %" "$work/t5.txt"
 
-# Benign negatives: their own quota, in the plan (another folder); table5
-# reads the version-2 file (its few flights all fall in the training split
-# here, so there is no benign test row to check).
+# Benign and after-attack negatives: their own quotas, in the plan (another
+# folder); table5 reads the version-2 file (its few flights all fall in the
+# training split here, so there is no benign test row to check).
 "$jezero" train-detector "$work/bundle" --scenario "$work/configs/tiny.toml" --data "$work/data-benign" \
-    --benign-samples 6 --stage data
+    --benign-samples 6 --after-attack-samples 4 --stage data
 grep -q '"benign": 6' "$work/data-benign/dataset.json" || { cat "$work/data-benign/dataset.json"; exit 1; }
-grep -q '"samples": 42' "$work/data-benign/dataset.json"
-grep -q -- "--benign-samples 6" "$work/data-benign/dataset.json"
+grep -q '"after_attack": 4' "$work/data-benign/dataset.json" || { cat "$work/data-benign/dataset.json"; exit 1; }
+grep -q '"samples": 46' "$work/data-benign/dataset.json"
+grep -q -- "--benign-samples 6 --after-attack-samples 4" "$work/data-benign/dataset.json"
 "$jezero" experiment table5 "$work/bundle" --data "$work/data-benign" --out "$work/out-benign" > /dev/null
 "$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --navigation-flights 6 --out "$work/out" > "$work/t6.txt"
 grep -q "48.67 %" "$work/t6.txt"
@@ -58,6 +59,7 @@ done
 grep -q '"landing_success_with_recovery"' "$work/out/table6.json"
 grep -q '"landing_success_holding_command"' "$work/out/table6.json"
 grep -q '"recovery_threshold"' "$work/out/table6.json"
+grep -q '"after_attack"' "$work/out/table6.json"  # where the false alarms are
 grep -q '"gain_search"' "$work/out/table6.json"
 grep -q "Navigation filter, fitted on 6 clean flights" "$work/t6.txt"
 grep -q '"false_alarm_rate"' "$work/out/table6.json"

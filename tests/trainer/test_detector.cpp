@@ -83,7 +83,10 @@ ShapDataset synthetic(int n, std::uint64_t seed) {
     d.agent.push_back(1 + i % 3);
     d.attacked.push_back(attack ? 1 : 0);
     d.split.push_back((i / 10) % 5 == 0 ? kSplitTest : kSplitTrain);
-    d.benign.push_back(!attack && i % 4 == 0 ? 1 : 0);
+    d.benign.push_back(attack       ? kCleanFlight
+                       : i % 4 == 0 ? kBenignPerturbation
+                       : i % 8 == 2 ? kAfterAttack
+                                    : kCleanFlight);
     d.eps_255.push_back(attack ? 5.0f : 0.0f);
   }
   return d;
@@ -100,7 +103,8 @@ TEST(ShapDatasetFile, RoundTripAndRefusals) {
   EXPECT_EQ(r.split, d.split);
   EXPECT_EQ(r.eps_255, d.eps_255);
   EXPECT_EQ(r.benign, d.benign);
-  EXPECT_GT(std::count(r.benign.begin(), r.benign.end(), 1), 0);
+  EXPECT_GT(std::count(r.benign.begin(), r.benign.end(), kBenignPerturbation), 0);
+  EXPECT_GT(std::count(r.benign.begin(), r.benign.end(), kAfterAttack), 0);
   std::string bytes;
   {
     std::ifstream in(dir / "d.bin", std::ios::binary);
@@ -135,6 +139,16 @@ TEST(ShapDatasetFile, RoundTripAndRefusals) {
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("record 1"), std::string::npos) << e.what();
+  }
+  // So is a clean kind the format does not have.
+  bad = d;
+  bad.benign[0] = 3;  // frame 0 is clean
+  write_shap_file(dir / "bad3.bin", bad);
+  try {
+    read_shap_file(dir / "bad3.bin");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("record 0"), std::string::npos) << e.what();
   }
 }
 
