@@ -391,15 +391,18 @@ void lstm_step(const int16_t* __restrict x, const int16_t* __restrict wx,
                 "the Int64 plan has an int64 bias, the others int32");
   using Lane = typename std::conditional<Plan == LstmPlan::Int64, int64_t, int32_t>::type;
   constexpr auto kLanes = static_cast<unsigned>(G);
-  alignas(64) Lane hi[kLanes];  // W x (Split32: its high weight bytes)
-  alignas(64) Lane lo[kLanes];  // Split32: W x's low weight bytes; else unused
-  alignas(64) Lane rs[kLanes];  // R h, from the bias (Int32 / Int64: and W x)
+  // Split32 only: W x's sums over the high and low weight bytes.
+  constexpr auto kSplitLanes = Plan == LstmPlan::Split32 ? kLanes : 1U;
+  alignas(64) int32_t hi[kSplitLanes];
+  alignas(64) int32_t lo[kSplitLanes];
+  alignas(64) Lane rs[kLanes];  // from the bias: R h (Int32 / Int64: and W x)
   alignas(64) int16_t pre[kLanes];
-  for (int g = 0; g < G; ++g) {
-    hi[g] = 0;
-    lo[g] = 0;
-    rs[g] = b[g];
-  }
+  for (int g = 0; g < G; ++g) rs[g] = b[g];
+  if constexpr (Plan == LstmPlan::Split32)
+    for (int g = 0; g < G; ++g) {
+      hi[g] = 0;
+      lo[g] = 0;
+    }
   for (int i = 0; i < I; ++i) {
     const Lane xi = x[i];
     const int16_t* __restrict w = wx + i * G;

@@ -130,26 +130,21 @@ TEST(ShapDatasetFile, RoundTripAndRefusals) {
   EXPECT_EQ(old.split, d.split);
   EXPECT_EQ(old.benign, std::vector<std::int32_t>(d.size(), 0));
 
-  // A benign flag on an attacked frame is refused, naming the record.
-  ShapDataset bad = d;
-  bad.benign[1] = 1;  // frame 1 is attacked
-  write_shap_file(dir / "bad.bin", bad);
-  try {
-    read_shap_file(dir / "bad.bin");
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("record 1"), std::string::npos) << e.what();
-  }
-  // So is a clean kind the format does not have.
-  bad = d;
-  bad.benign[0] = 3;  // frame 0 is clean
-  write_shap_file(dir / "bad3.bin", bad);
-  try {
-    read_shap_file(dir / "bad3.bin");
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("record 0"), std::string::npos) << e.what();
-  }
+  // An invalid clean kind is refused, naming the record.
+  const auto expect_refused = [&](std::size_t at, std::int32_t kind) {
+    ShapDataset bad = d;
+    bad.benign[at] = kind;
+    write_shap_file(dir / "bad.bin", bad);
+    try {
+      read_shap_file(dir / "bad.bin");
+      ADD_FAILURE() << "no error for kind " << kind << " on record " << at;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("record " + std::to_string(at)), std::string::npos)
+          << e.what();
+    }
+  };
+  expect_refused(1, kBenignPerturbation);  // frame 1 is attacked
+  expect_refused(0, 3);                    // frame 0 is clean: a kind the format does not have
 }
 
 TEST(DetectorTraining, LearnsASeparableSetAndFoldsTheStandardisation) {
