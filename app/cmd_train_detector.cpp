@@ -50,8 +50,9 @@ void register_train_detector(CLI::App& app) {
       ->check(CLI::Range(0, 100000000))
       ->capture_default_str();
   cmd->add_option("--after-attack-samples", o->after_attack_samples,
-                  "extra clean frames from after each attack (the attacked flight flown on "
-                  "with a clean camera), as negatives; 0: none")
+                  "extra clean frames from after each attack (the attacked flight flown out "
+                  "with a clean camera, frames drawn from all of it after the window), as "
+                  "negatives; 0: none")
       ->check(CLI::Range(0, 100000000))
       ->capture_default_str();
   cmd->callback([o] {

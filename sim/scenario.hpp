@@ -158,10 +158,13 @@ struct TrainParams {
   // its own states with the baseline, retraining on everything seen so far.
   std::vector<int> dagger_rounds;    // per agent; 0: off
   std::vector<int> dagger_episodes;  // per agent: flights per round
-  double dagger_expert_share{};      // beta: in round r each step is the expert's with beta^r
-  int dagger_epochs{};               // estimator passes over the aggregated data per round
-  std::vector<int> sac_env_steps;    // per agent: environment steps of SAC
-  int sac_warmup_steps{};            // steps before the first update
+  // per agent: the start states every iterate flies without the expert; the
+  // best ships (0: the last iterate ships)
+  std::vector<int> dagger_validation_episodes;
+  double dagger_expert_share{};    // beta: in round r each step is the expert's with beta^r
+  int dagger_epochs{};             // estimator passes over the aggregated data per round
+  std::vector<int> sac_env_steps;  // per agent: environment steps of SAC
+  int sac_warmup_steps{};          // steps before the first update
   int sac_updates_per_step{};
   std::vector<double> position_scale_m;    // per agent: position scale of the state vectors
   std::vector<double> velocity_scale_mps;  // per agent: velocity scale

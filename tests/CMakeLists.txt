@@ -29,6 +29,10 @@ add_test(NAME explain_state_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/explain_state_smoke.sh $<TARGET_FILE:jezero> ${PROJECT_SOURCE_DIR})
 set_tests_properties(explain_state_smoke PROPERTIES LABELS "unit;cli")
 
+add_test(NAME train_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/train_smoke.sh $<TARGET_FILE:jezero> ${PROJECT_SOURCE_DIR})
+set_tests_properties(train_smoke PROPERTIES LABELS "unit;cli")
+
 add_test(NAME attack_tables_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/attack_tables_smoke.sh $<TARGET_FILE:jezero> ${PROJECT_SOURCE_DIR})
 set_tests_properties(attack_tables_smoke PROPERTIES LABELS "unit;cli")

@@ -55,6 +55,10 @@ void load_actor(const fs::path& path, nn::Actor<float>& a) {
 
 namespace {
 
+// The seed stream of agent 1's DAgger validation flights: apart from the
+// SAC (10 + k), selection (20 + k) and DAgger round (30 + 3 r + k) streams.
+constexpr std::uint64_t kValidationStream = 1000;
+
 void put_state(std::ostream& o, const sim::LanderState& s) {
   for (int i = 0; i < 3; ++i) ar::put(o, s.p_m[i]);
   for (int i = 0; i < 3; ++i) ar::put(o, s.v_mps[i]);
@@ -236,14 +240,31 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
   return outcomes;
 }
 
+// Flies a DAgger iterate, unmixed, on the validation start states and
+// returns its outcomes; the goal's count (`validation_goal`) ranks iterates.
+using ValidateIterate = std::function<std::map<std::string, int>(nn::Actor<float>&, int)>;
+
+int goal_count(const std::map<std::string, int>& outcomes, int k) {
+  const auto it = outcomes.find(k < 3 ? "handed_over" : "landed");
+  return it == outcomes.end() ? 0 : it->second;
+}
+
 // The DAgger rounds of agent k (trainer/dagger.hpp), each checkpointed:
 // returns the demonstrations plus every labelled on-policy step. `reset`
 // starts episode e of a round.
+//
+// With `validate` set, every iterate (the actor cloned on the data of 0, 1,
+// ..., R rounds) is flown without the expert and the best one is left in
+// `actor` and `head`, its head already cloned: the caller does not clone
+// again. Ross et al.'s guarantee is for the best policy of the sequence, not
+// the last, and here the last is often worse (docs/training.md, "The best
+// DAgger iterate"). Without it, `actor` holds the last round's extractor and
+// the head the caller clones.
 BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
                     nn::Actor<float>& actor, nn::Dense<float>& head, Sac& sac,
                     const BandData& demos, const std::function<const FrameSet&()>& pairs,
                     int bc_updates, nn::Rng& rng, nlohmann::json& report,
-                    const std::function<void(int, int)>& reset) {
+                    const std::function<void(int, int)>& reset, const ValidateIterate& validate) {
   const sim::TrainParams& tp = ctx.scenario.train;
   const fs::path path = ctx.layout.dagger(k);
   BandData data;
@@ -269,11 +290,29 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
   const auto band = static_cast<std::size_t>(k - 1);
   const int episodes =
       std::max(1, static_cast<int>(tp.dagger_episodes[band] * std::min(1.0, ctx.budget_scale * 4)));
+  const fs::path best_actor = path.string() + ".best.actor",
+                 best_head = path.string() + ".best.head";
+  BestIterate best = BestIterate::from_rounds(report["dagger"]);
+  // Flies the iterate trained on `after` rounds; keeps its weights if it is
+  // the best so far.
+  const auto score = [&](int after) {
+    const std::map<std::string, int> o = validate(actor, after);
+    const int c = goal_count(o, k);
+    spdlog::info("agent {}: DAgger iterate after {} rounds: {} of the validation flights {}", k,
+                 after, c, k < 3 ? "hand over in view" : "land");
+    const bool kept = best.offer(after, c);
+    if (kept && after < tp.dagger_rounds[band]) {
+      save_actor(best_actor, actor);
+      save_dense(best_head, head);
+    }
+    return nlohmann::json{{"outcomes", o}, {"goal_count", c}};
+  };
   while (round < tp.dagger_rounds[band]) {
     ++round;
     const auto t0 = Clock::now();
     const double bc = clone_expert(sac, features_of(actor.extractor, data.frames), data.steps,
                                    bc_updates, ctx.sac.batch, rng);
+    const nlohmann::json validation = validate ? score(round - 1) : nlohmann::json();
     const double beta = std::pow(tp.dagger_expert_share, round);
     const OnPolicyFlights fl = fly_and_label(
         env, k, actor, expert, beta, episodes, [&](int e) { reset(round, e); }, data, rng);
@@ -290,6 +329,7 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
          {"samples_total", data.frames.samples()},
          {"estimator", estimator_json(er, tp, k)},
          {"seconds", std::chrono::duration<double>(Clock::now() - t0).count()}});
+    if (validate) report["dagger"].back()["validation"] = validation;
     spdlog::info(
         "agent {}: DAgger round {} (beta {:.3f}): {} samples, estimator validation MSE "
         "{:.4f}, flights {}",
@@ -306,6 +346,26 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
       ar::put(o, rng);
       ar::put_vec(o, std::vector<char>(rounds.begin(), rounds.end()));
     });
+  }
+  if (validate) {
+    const auto t0 = Clock::now();
+    const double bc = clone_expert(sac, features_of(actor.extractor, data.frames), data.steps,
+                                   bc_updates, ctx.sac.batch, rng);
+    const nlohmann::json last = score(round);
+    if (best.after() < round) {
+      load_actor(best_actor, actor);
+      load_dense(best_head, head);
+    }
+    report["dagger_choice"] = {
+        {"validation_episodes", tp.dagger_validation_episodes[band]},
+        {"goal", k < 3 ? "handed_over" : "landed"},
+        {"last_iterate", last},
+        {"last_behaviour_cloning_mse", bc},
+        {"chosen_after_rounds", best.after()},
+        {"chosen_goal_count", best.goal_count()},
+        {"seconds", std::chrono::duration<double>(Clock::now() - t0).count()}};
+    spdlog::info("agent {}: ships the DAgger iterate after {} of {} rounds", k, best.after(),
+                 round);
   }
   return data;
 }
@@ -411,22 +471,67 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     spdlog::info("agent {}: resuming SAC at step {} of {}", k, step, env_steps);
   } else {
     const auto bc_updates = static_cast<int>(tp.bc_updates * std::min(1.0, ctx.budget_scale * 10));
-    const BandData data = run_dagger(ctx, env, k, actor, head, sac, demos, pairs, bc_updates, rng,
-                                     res.report, [&](int round, int e) {
-                                       reset_at_start(30 + 3 * static_cast<std::uint64_t>(round),
-                                                      static_cast<std::uint64_t>(e),
-                                                      static_cast<std::size_t>(rng.next()));
-                                     });
+    // The iterates are judged on start states DAgger never flies from:
+    // agent 1 on seeds of their own stream, agent k > 1 on the odd half of
+    // agent k - 1's hand-overs, while DAgger flies from the even half. On
+    // the states it trained from, the best iterate was no better on the
+    // evaluation (docs/training.md, "The best DAgger iterate").
+    const int validation_n = tp.dagger_validation_episodes[static_cast<std::size_t>(k - 1)];
+    const bool split = validation_n > 0 && k > 1 && start_states.size() >= 2;
+    const std::size_t held_out = split ? start_states.size() / 2 : 0;
+    const std::size_t trained_on = start_states.size() - held_out;
+    ValidateIterate validate;
+    if (validation_n > 0) {
+      const int wanted =
+          std::max(1, static_cast<int>(validation_n * std::min(1.0, ctx.budget_scale * 4)));
+      const int n = split ? std::min(wanted, static_cast<int>(held_out)) : wanted;
+      validate = [&, n](nn::Actor<float>& candidate, int after) {
+        const sim::BaselineController labeller(sc, env.dynamics(), tp.label_time_constant_s);
+        OwnFlightFigures unused(sc, k);
+        std::vector<HandOver> handed;
+        return band_flights(
+            env, k, candidate, n,
+            [&](int e) {
+              reset_at_start(
+                  kValidationStream, static_cast<std::uint64_t>(e),
+                  2 * (static_cast<std::size_t>(e) % std::max<std::size_t>(1, held_out)) + 1);
+            },
+            handed, fmt::format("DAgger iterate {}", after), head, labeller, unused);
+      };
+    }
+    const BandData data = run_dagger(
+        ctx, env, k, actor, head, sac, demos, pairs, bc_updates, rng, res.report,
+        [&](int round, int e) {
+          const auto pick = static_cast<std::size_t>(rng.next());
+          reset_at_start(30 + 3 * static_cast<std::uint64_t>(round), static_cast<std::uint64_t>(e),
+                         split ? 2 * (pick % trained_on) : pick);
+        },
+        validate);
+    if (validate) {
+      res.report["dagger_choice"]["validation_start_states"] =
+          split ? fmt::format(
+                      "the odd half of agent {}'s {} hand-overs ({}); DAgger flies from "
+                      "the even half",
+                      k - 1, start_states.size(), held_out)
+                : std::string("seeds of their own stream");
+    }
     const int capacity = static_cast<int>(std::min<std::int64_t>(
         ctx.sac.replay_capacity, static_cast<std::int64_t>(data.steps.size()) + env_steps + 16));
     rb = ReplayBuffer(capacity, 3 * px * px, ctx.arch.features(), kCriticStateDim);
     const auto ids = add_demonstrations(rb, data, enc);
     spdlog::info("agent {}: replay seeded with {} demonstrated and labelled steps", k, rb.size());
-    const double bc = clone_demonstrator(sac, rb, data, ids, bc_updates, ctx.sac.batch, rng);
-    res.report["behaviour_cloning"] = {{"updates", bc_updates}, {"final_mse", bc}};
+    if (validate) {
+      // run_dagger left the chosen iterate with its cloned head.
+      res.report["behaviour_cloning"] = {
+          {"updates", bc_updates},
+          {"from_dagger_iterate", res.report["dagger_choice"]["chosen_after_rounds"]}};
+    } else {
+      const double bc = clone_demonstrator(sac, rb, data, ids, bc_updates, ctx.sac.batch, rng);
+      res.report["behaviour_cloning"] = {{"updates", bc_updates}, {"final_mse", bc}};
+      spdlog::info("agent {}: behaviour cloning of the baseline, {} updates, action MSE {:.4f}", k,
+                   bc_updates, bc);
+    }
     save_actor(pre_sac_path, actor);
-    spdlog::info("agent {}: behaviour cloning of the baseline, {} updates, action MSE {:.4f}", k,
-                 bc_updates, bc);
   }
 
   const auto t_start = Clock::now();

@@ -77,4 +77,20 @@ OnPolicyFlights fly_and_label(sim::LandingEnv& env, int k, nn::Actor<float>& act
   return out;
 }
 
+BestIterate BestIterate::from_rounds(const nlohmann::json& rounds) {
+  BestIterate b;
+  for (const auto& r : rounds) {
+    if (r.contains("validation"))
+      b.offer(r.at("round").get<int>() - 1, r["validation"].at("goal_count").get<int>());
+  }
+  return b;
+}
+
+bool BestIterate::offer(int after, int goal_count) {
+  if (goal_count < count_) return false;
+  after_ = after;
+  count_ = goal_count;
+  return true;
+}
+
 }  // namespace jezero::trainer

@@ -9,6 +9,7 @@
 // all data so far.
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "nn/layers.hpp"
@@ -42,5 +43,21 @@ OnPolicyFlights fly_and_label(sim::LandingEnv& env, int k, nn::Actor<float>& act
                               const sim::BaselineController& expert, double expert_share,
                               int episodes, const std::function<void(int)>& reset, BandData& data,
                               nn::Rng& rng);
+
+// The best DAgger iterate so far by its validation flights' goal count
+// (hand-overs in view, or landings). Ties go to the later iterate: it was
+// trained on more of the agent's own states.
+class BestIterate {
+ public:
+  // From the rounds a checkpoint's report holds (their "validation").
+  static BestIterate from_rounds(const nlohmann::json& rounds);
+  // True when the iterate trained on `after` rounds is now the best.
+  bool offer(int after, int goal_count);
+  int after() const { return after_; }
+  int goal_count() const { return count_; }
+
+ private:
+  int after_ = -1, count_ = -1;
+};
 
 }  // namespace jezero::trainer

@@ -46,7 +46,7 @@ struct Tally {
 };
 
 // The false-alarm rates of one eps's FGSM flights, by phase and by agent.
-nlohmann::json false_alarms_json(const std::array<std::pair<int, int>, 2>& phase,
+nlohmann::json false_alarms_json(const std::array<std::pair<int, int>, 3>& phase,
                                  const std::map<int, std::pair<int, int>>& agent) {
   const auto rate = [](const std::pair<int, int>& c) {
     return c.second > 0 ? static_cast<double>(c.first) / c.second : 0.0;
@@ -55,7 +55,12 @@ nlohmann::json false_alarms_json(const std::array<std::pair<int, int>, 2>& phase
   for (const auto& [k, c] : agent)
     by_agent[std::to_string(k)] = {{"rate", rate(c)}, {"frames", c.second}};
   return {{"before_attack", {{"rate", rate(phase[0])}, {"frames", phase[0].second}}},
-          {"after_attack", {{"rate", rate(phase[1])}, {"frames", phase[1].second}}},
+          {"after_attack",
+           {{"rate", rate({phase[1].first + phase[2].first, phase[1].second + phase[2].second})},
+            {"frames", phase[1].second + phase[2].second}}},
+          // within one window's length after the attack, and later
+          {"after_attack_near", {{"rate", rate(phase[1])}, {"frames", phase[1].second}}},
+          {"after_attack_late", {{"rate", rate(phase[2])}, {"frames", phase[2].second}}},
           {"by_agent", by_agent}};
 }
 
@@ -151,7 +156,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
     // Where the false alarms of the FGSM flights are: clean frames before
     // the attack, after it (a state the attack pushed the lander into, seen
     // through a clean camera), and by the agent flying.
-    std::array<std::pair<int, int>, 2> fa_phase{};  // {alarms, frames}: before, after
+    // {alarms, frames}: before; after, within attack_steps of the window's end; later
+    std::array<std::pair<int, int>, 3> fa_phase{};
     std::map<int, std::pair<int, int>> fa_agent;
     for (int i = 0; i < o.episodes; ++i) {
       const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(i);
@@ -185,7 +191,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         for (const FrameRecord& f : r.frames) {
           if (!f.attacked) {
             if (std::isnan(f.p_attack)) continue;
-            auto& ph = fa_phase[f.step < onset ? 0 : 1];
+            auto& ph = fa_phase[f.step < onset ? 0 : f.step < onset + 2 * dp.attack_steps ? 1 : 2];
             auto& ag = fa_agent[f.agent];
             ph.first += f.alarm ? 1 : 0;
             ++ph.second;
@@ -379,8 +385,9 @@ std::string table6_markdown(const nlohmann::json& r) {
       pct(a["tpr_at_1pct_fpr"].get<double>()));
   s += "\nWhere the FPR's false alarms are (clean frames of the FGSM flights): before the "
        "attack, after it (the camera clean again, the lander where the attack left it), and by "
-       "the agent flying.\n\n| eps | before the attack | after it | agent 1 | agent 2 | agent 3 "
-       "|\n|---|---|---|---|---|---|\n";
+       "the agent flying. After it: within one window's length of its end, and later.\n\n| eps "
+       "| before the attack | after it | within a window after | later | agent 1 | agent 2 | "
+       "agent 3 |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& row : r["rows"]) {
     if (!row.contains("false_alarms")) continue;
     const auto& fa = row["false_alarms"];
@@ -390,8 +397,9 @@ std::string table6_markdown(const nlohmann::json& r) {
     std::string agents;
     for (const char* k : {"1", "2", "3"})
       agents += " " + (fa["by_agent"].contains(k) ? cell(fa["by_agent"][k]) : "-") + " |";
-    s += fmt::format("| {:g}/255 | {} | {} |{}\n", row["eps_255"].get<double>(),
-                     cell(fa["before_attack"]), cell(fa["after_attack"]), agents);
+    s += fmt::format("| {:g}/255 | {} | {} | {} | {} |{}\n", row["eps_255"].get<double>(),
+                     cell(fa["before_attack"]), cell(fa["after_attack"]),
+                     cell(fa["after_attack_near"]), cell(fa["after_attack_late"]), agents);
   }
   const auto& nav = r["navigation"];
   s += fmt::format(

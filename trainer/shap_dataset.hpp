@@ -62,8 +62,9 @@ struct ShapDatasetOptions {
   // table6's blur row measures a perturbation the detector never saw.
   int benign_samples = 0;
   // Clean frames from after each attack window (the attacked flight flown
-  // on with a clean camera), as extra negatives (0: none). In-loop false
-  // alarms come there too (docs/attacks-and-detector.md).
+  // out with a clean camera, the frames drawn at random from all of it
+  // after the window), as extra negatives (0: none). In-loop false alarms
+  // come there too (docs/attacks-and-detector.md).
   int after_attack_samples = 0;
 };
 

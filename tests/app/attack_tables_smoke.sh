@@ -50,6 +50,25 @@ grep -q '"benign": 6' "$work/data-benign/dataset.json" || { cat "$work/data-beni
 grep -q '"after_attack": 4' "$work/data-benign/dataset.json" || { cat "$work/data-benign/dataset.json"; exit 1; }
 grep -q '"samples": 46' "$work/data-benign/dataset.json"
 grep -q -- "--benign-samples 6 --after-attack-samples 4" "$work/data-benign/dataset.json"
+# After-attack frames come from after their flight's window (the format of
+# docs/attacks-and-detector.md).
+python3 - "$work/data-benign/dataset.bin" <<'PY'
+import struct, sys
+b = open(sys.argv[1], "rb").read()
+assert b[:8] == b"JZSHAP02"
+F, A, N = struct.unpack_from("<3I", b, 8)
+size, at = 28 + 4 * (A * F + F), 20
+last_attacked, after = {}, []
+for i in range(N):
+    flight, step, agent, attacked, split, kind = struct.unpack_from("<6i", b, at + i * size)
+    if attacked:
+        last_attacked[flight] = max(step, last_attacked.get(flight, -1))
+    elif kind == 2:
+        after.append((flight, step))
+assert len(after) == 4, after
+for flight, step in after:
+    assert step > last_attacked.get(flight, -1), (flight, step, last_attacked)
+PY
 "$jezero" experiment table5 "$work/bundle" --data "$work/data-benign" --out "$work/out-benign" > /dev/null
 "$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --navigation-flights 6 --out "$work/out" > "$work/t6.txt"
 grep -q "48.67 %" "$work/t6.txt"
@@ -60,6 +79,7 @@ grep -q '"landing_success_with_recovery"' "$work/out/table6.json"
 grep -q '"landing_success_holding_command"' "$work/out/table6.json"
 grep -q '"recovery_threshold"' "$work/out/table6.json"
 grep -q '"after_attack"' "$work/out/table6.json"  # where the false alarms are
+grep -q '"after_attack_late"' "$work/out/table6.json"
 grep -q '"gain_search"' "$work/out/table6.json"
 grep -q "Navigation filter, fitted on 6 clean flights" "$work/t6.txt"
 grep -q '"false_alarm_rate"' "$work/out/table6.json"

@@ -93,5 +93,29 @@ TEST(Dagger, TheVisionAgentFliesWhenTheExpertShareIsZero) {
   EXPECT_GT(diff / out.steps, 0.05);
 }
 
+// The shipped iterate is the best of the sequence, ties to the one trained on
+// more rounds, and a resume rebuilds the same choice from the report.
+TEST(Dagger, BestIterateKeepsTheBestAndBreaksTiesTowardsMoreData) {
+  BestIterate b;
+  EXPECT_TRUE(b.offer(0, 120));
+  EXPECT_TRUE(b.offer(1, 180));
+  EXPECT_FALSE(b.offer(2, 179));
+  EXPECT_TRUE(b.offer(3, 180));
+  EXPECT_FALSE(b.offer(4, 90));
+  EXPECT_EQ(b.after(), 3);
+  EXPECT_EQ(b.goal_count(), 180);
+
+  const nlohmann::json rounds = nlohmann::json::parse(R"([
+    {"round": 1, "validation": {"goal_count": 120}},
+    {"round": 2, "validation": {"goal_count": 180}},
+    {"round": 3, "validation": {"goal_count": 179}},
+    {"round": 4}
+  ])");
+  const BestIterate resumed = BestIterate::from_rounds(rounds);
+  EXPECT_EQ(resumed.after(), 1);
+  EXPECT_EQ(resumed.goal_count(), 180);
+  EXPECT_EQ(BestIterate::from_rounds(nlohmann::json::array()).after(), -1);
+}
+
 }  // namespace
 }  // namespace jezero::trainer
