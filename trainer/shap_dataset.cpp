@@ -4,7 +4,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <array>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -145,10 +144,9 @@ std::string plan_hash(const sim::Scenario& sc, const std::string& bundle_manifes
     << p.train_fraction;
   for (double e : p.eps_255) s << ' ' << e;
   if (benign_samples > 0) s << " benign " << benign_samples;  // older plans stay valid
-  // "after-mixed": half within a window after the attack, half later (until
-  // 2026-12-13 "after": the first frames after it), so chunks of the older
-  // plan are refused
-  if (after_attack_samples > 0) s << " after-mixed " << after_attack_samples;
+  // "after-flight": drawn from the whole flight after the window (until
+  // 2026-12-13 "after": its first frames), so chunks of the older plan are refused
+  if (after_attack_samples > 0) s << " after-flight " << after_attack_samples;
   return sha256_hex(s.str());
 }
 
@@ -214,38 +212,24 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
       d.benign.push_back(0);
       d.eps_255.push_back(attacked ? static_cast<float>(eps_255) : 0.0f);
     };
-    // The frames after the window, in two pools: within one window's length
-    // of its end, where the lander is furthest from where a clean flight
-    // goes and the most false alarms came (docs/attacks-and-detector.md),
-    // and later, to touchdown. Half the wanted frames from each, the other
-    // pool making up a short one.
-    std::array<std::vector<const FrameRecord*>, 2> after;
+    std::vector<const FrameRecord*> after;
     for (const FrameRecord& fr : hit.frames) {
       if (fr.attacked)
         add(fr, true);
       else if (fr.step >= onset + p.attack_steps)
-        after[fr.step < onset + 2 * p.attack_steps ? 0 : 1].push_back(&fr);
+        after.push_back(&fr);
     }
-    const auto pool = [&](int i) {
-      return static_cast<int>(after[static_cast<std::size_t>(i)].size());
-    };
-    const int want_near = std::min(pool(0), std::max((want_after + 1) / 2, want_after - pool(1)));
-    const int want_late = std::min(pool(1), want_after - want_near);
-    // Their own Rng: the draws below, and so every other record, are those
-    // of a data set without them.
+    // want_after of them at random (their own Rng: the draws below, and so
+    // every other record, are those of a data set without them).
     Rng after_rng(seed ^ 0xAF7E2A77ULL);
-    for (int i = 0; i < 2; ++i) {
-      auto& v = after[static_cast<std::size_t>(i)];
-      const int n = i == 0 ? want_near : want_late;
-      for (int t = 0; t < n; ++t) {  // partial Fisher-Yates
-        const auto j =
-            static_cast<std::size_t>(t) +
-            static_cast<std::size_t>(after_rng.uniform() *
-                                     static_cast<double>(v.size() - static_cast<std::size_t>(t)));
-        std::swap(v[static_cast<std::size_t>(t)], v[j]);
-        add(*v[static_cast<std::size_t>(t)], false);
-        d.benign.back() = kAfterAttack;
-      }
+    const int n_after = std::min(want_after, static_cast<int>(after.size()));
+    for (int i = 0; i < n_after; ++i) {
+      const int j =
+          i + static_cast<int>(after_rng.uniform() *
+                               static_cast<double>(after.size() - static_cast<std::size_t>(i)));
+      std::swap(after[static_cast<std::size_t>(i)], after[static_cast<std::size_t>(j)]);
+      add(*after[static_cast<std::size_t>(i)], false);
+      d.benign.back() = kAfterAttack;
     }
     // Clean frames: as many as the quotas' ratio asks per attacked frame of a
     // full window, drawn at random from the whole clean flight.
