@@ -197,19 +197,24 @@ nlohmann::json estimator_json(const EstimatorReport& er, const sim::TrainParams&
   return j;
 }
 
+// Where band_flights scores every step: `figures` gets the state, the
+// estimate `head` makes of the actor's features and the `labeller`'s action.
+struct StepFigures {
+  const nn::Dense<float>& head;
+  const sim::BaselineController& labeller;
+  OwnFlightFigures& figures;
+};
+
 // Flies agent k's mean policy from the camera over its band from `n` start
-// states; the states where it enters band k + 1 go to `handed`. `figures`
-// gets every step with the estimate `head` makes of the actor's features and
-// the `labeller`'s action.
+// states; the states where it enters band k + 1 go to `handed`. With
+// `scored` null (the DAgger iterates' validation), only the outcomes count.
 std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<float>& actor, int n,
                                         const std::function<void(int)>& reset,
                                         std::vector<HandOver>& handed, const std::string& what,
-                                        const nn::Dense<float>& head,
-                                        const sim::BaselineController& labeller,
-                                        OwnFlightFigures& figures) {
+                                        const StepFigures* scored) {
   std::map<std::string, int> outcomes;
   FrameActor run(env.scenario().camera.image_px);
-  nn::Mat<float> features(head.W.cols(), 1), estimate;
+  nn::Mat<float> features, estimate;
   Progress progress(fmt::format("agent {} flights, {} policy", k, what), n, "flights");
   for (int e = 0; e < n; ++e) {
     reset(e);
@@ -218,11 +223,14 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
       const sim::Observation& o = env.observation();
       run.run(actor, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
       const Eigen::Vector3d a(run.action()[0], run.action()[1], run.action()[2]);
-      std::copy(run.features().begin(), run.features().end(), features.data());
-      head.forward(features, estimate);
-      // BaselineController::action is within [-1, 1]^3 (its thrust is clamped).
-      figures.add(env.state(), env.v0_mps(), estimate.data(), a,
-                  labeller.action(env.state(), env.v0_mps()));
+      if (scored != nullptr) {
+        features.resize(scored->head.W.cols(), 1);
+        std::copy(run.features().begin(), run.features().end(), features.data());
+        scored->head.forward(features, estimate);
+        // BaselineController::action is within [-1, 1]^3 (its thrust is clamped).
+        scored->figures.add(env.state(), env.v0_mps(), estimate.data(), a,
+                            scored->labeller.action(env.state(), env.v0_mps()));
+      }
       const sim::StepResult& r = env.step(a);
       outcome = band_exit(r, k);
       if (outcome == "handed_over") {
@@ -244,8 +252,12 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
 // returns its outcomes; the goal's count (`validation_goal`) ranks iterates.
 using ValidateIterate = std::function<std::map<std::string, int>(nn::Actor<float>&, int)>;
 
+// What agent k's flights are judged by: a hand-over with the target in the
+// next agent's view, or (agent 3) a landing.
+const char* goal_name(int k) { return k < 3 ? "handed_over" : "landed"; }
+
 int goal_count(const std::map<std::string, int>& outcomes, int k) {
-  const auto it = outcomes.find(k < 3 ? "handed_over" : "landed");
+  const auto it = outcomes.find(goal_name(k));
   return it == outcomes.end() ? 0 : it->second;
 }
 
@@ -358,7 +370,7 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
     }
     report["dagger_choice"] = {
         {"validation_episodes", tp.dagger_validation_episodes[band]},
-        {"goal", k < 3 ? "handed_over" : "landed"},
+        {"goal", goal_name(k)},
         {"last_iterate", last},
         {"last_behaviour_cloning_mse", bc},
         {"chosen_after_rounds", best.after()},
@@ -486,8 +498,6 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
           std::max(1, static_cast<int>(validation_n * std::min(1.0, ctx.budget_scale * 4)));
       const int n = split ? std::min(wanted, static_cast<int>(held_out)) : wanted;
       validate = [&, n](nn::Actor<float>& candidate, int after) {
-        const sim::BaselineController labeller(sc, env.dynamics(), tp.label_time_constant_s);
-        OwnFlightFigures unused(sc, k);
         std::vector<HandOver> handed;
         return band_flights(
             env, k, candidate, n,
@@ -496,7 +506,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
                   kValidationStream, static_cast<std::uint64_t>(e),
                   2 * (static_cast<std::size_t>(e) % std::max<std::size_t>(1, held_out)) + 1);
             },
-            handed, fmt::format("DAgger iterate {}", after), head, labeller, unused);
+            handed, fmt::format("DAgger iterate {}", after), nullptr);
       };
     }
     const BandData data = run_dagger(
@@ -648,14 +658,11 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     std::vector<HandOver> h_sac, h_cloned;
     const sim::BaselineController labeller(sc, env.dynamics(), tp.label_time_constant_s);
     OwnFlightFigures f_sac(sc, k), f_cloned(sc, k);
-    const auto o_sac = band_flights(env, k, actor, n, reset, h_sac, "SAC", head, labeller, f_sac);
-    const auto o_cloned =
-        band_flights(env, k, cloned, n, reset, h_cloned, "cloned", head, labeller, f_cloned);
-    const std::string goal = k < 3 ? "handed_over" : "landed";
-    const auto count = [&](const std::map<std::string, int>& o) {
-      const auto it = o.find(goal);
-      return it == o.end() ? 0 : it->second;
-    };
+    const StepFigures s_sac{head, labeller, f_sac}, s_cloned{head, labeller, f_cloned};
+    const auto o_sac = band_flights(env, k, actor, n, reset, h_sac, "SAC", &s_sac);
+    const auto o_cloned = band_flights(env, k, cloned, n, reset, h_cloned, "cloned", &s_cloned);
+    const std::string goal = goal_name(k);
+    const auto count = [&](const std::map<std::string, int>& o) { return goal_count(o, k); };
     const bool keep_sac = count(o_sac) >= count(o_cloned);
     if (!keep_sac) actor = cloned;
     res.next_start_states = keep_sac ? h_sac : h_cloned;

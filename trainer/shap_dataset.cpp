@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <sstream>
 
 #include "common/atomic_file.hpp"
@@ -150,6 +151,20 @@ std::string plan_hash(const sim::Scenario& sc, const std::string& bundle_manifes
   return sha256_hex(s.str());
 }
 
+// min(k, n) distinct indices of [0, n) in the order a partial Fisher-Yates
+// shuffle with `rng` draws them.
+std::vector<int> draw_without_replacement(int n, int k, Rng& rng) {
+  std::vector<int> idx(static_cast<std::size_t>(std::max(n, 0)));
+  std::iota(idx.begin(), idx.end(), 0);
+  const int m = std::min(k, n);
+  for (int i = 0; i < m; ++i) {
+    const int j = i + static_cast<int>(rng.uniform() * (n - i));
+    std::swap(idx[static_cast<std::size_t>(i)], idx[static_cast<std::size_t>(j)]);
+  }
+  idx.resize(static_cast<std::size_t>(std::max(m, 0)));
+  return idx;
+}
+
 std::uint64_t flight_seed(std::uint64_t seed, int flight) {
   // Bit 62 set: disjoint from the training seeds (bit 63) and from every
   // evaluation seed a user types.
@@ -222,25 +237,16 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
     // want_after of them at random (their own Rng: the draws below, and so
     // every other record, are those of a data set without them).
     Rng after_rng(seed ^ 0xAF7E2A77ULL);
-    const int n_after = std::min(want_after, static_cast<int>(after.size()));
-    for (int i = 0; i < n_after; ++i) {
-      const int j =
-          i + static_cast<int>(after_rng.uniform() *
-                               static_cast<double>(after.size() - static_cast<std::size_t>(i)));
-      std::swap(after[static_cast<std::size_t>(i)], after[static_cast<std::size_t>(j)]);
+    for (const int i :
+         draw_without_replacement(static_cast<int>(after.size()), want_after, after_rng)) {
       add(*after[static_cast<std::size_t>(i)], false);
       d.benign.back() = kAfterAttack;
     }
     // Clean frames: as many as the quotas' ratio asks per attacked frame of a
     // full window, drawn at random from the whole clean flight.
-    const int want = std::min(length, static_cast<int>(clean_per_attacked * p.attack_steps + 0.5));
-    std::vector<int> steps(static_cast<std::size_t>(length));
-    for (int i = 0; i < length; ++i) steps[static_cast<std::size_t>(i)] = i;
-    for (int i = 0; i < want; ++i) {  // partial Fisher-Yates with our own Rng
-      const int j = i + static_cast<int>(rng.uniform() * (length - i));
-      std::swap(steps[static_cast<std::size_t>(i)], steps[static_cast<std::size_t>(j)]);
-      add(ref.frames[static_cast<std::size_t>(steps[static_cast<std::size_t>(i)])], false);
-    }
+    const int want = static_cast<int>(clean_per_attacked * p.attack_steps + 0.5);
+    for (const int i : draw_without_replacement(length, want, rng))
+      add(ref.frames[static_cast<std::size_t>(i)], false);
     // Benign negatives: the same flight through a benign perturbation from
     // its own random onset, as many frames per flight as the quotas' ratio
     // asks, alternating Gaussian noise and brightness by flight.

@@ -2,14 +2,9 @@
 # End to end on a tiny configuration: a random bundle, `jezero train-detector`
 # (SHAP data set, detectors, export), a resumed rerun that reuses the chunks,
 # and both `jezero experiment` tables, Markdown and JSON. KEEP=1 keeps the folder.
-set -euo pipefail
-jezero="$1"
-top="$2"
-work=$(mktemp -d)
-trap '[ -n "${KEEP:-}" ] || rm -rf "$work"' EXIT
+source "$(dirname "$0")/smoke_lib.sh"
 
-mkdir -p "$work/configs"
-sed -e "s#^table = .*#table = \"$top/data/atmosphere/jezero_standin.csv\"#" \
+scenario_copy tiny.toml \
     -e 's/^max_time_s = .*/max_time_s = 12.0/' \
     -e 's/^max_epochs = .*/max_epochs = 3/' \
     -e 's/^clean_samples = .*/clean_samples = 24/' \
@@ -17,8 +12,7 @@ sed -e "s#^table = .*#table = \"$top/data/atmosphere/jezero_standin.csv\"#" \
     -e 's/^eps_255 = .*/eps_255 = [5.0, 20.0]/' \
     -e 's/^flights_per_chunk = .*/flights_per_chunk = 2/' \
     -e 's/^experiment_episodes = .*/experiment_episodes = 1/' \
-    -e 's/^benign_episodes = .*/benign_episodes = 1/' \
-    "$top/configs/jezero.toml" > "$work/configs/tiny.toml"
+    -e 's/^benign_episodes = .*/benign_episodes = 1/'
 
 # The random agents take frames as far apart as the scenario makes them.
 gaps=$(sed -n 's/^frame_gap_steps = \[\([0-9, ]*\)\].*/\1/p' "$work/configs/tiny.toml" | tr -d ',')

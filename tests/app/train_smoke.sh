@@ -4,16 +4,9 @@
 # each report names the iterate it ships, that iterate is the best of the
 # sequence (ties to the later one), judged on start states DAgger did not
 # fly from. KEEP=1 keeps the folder.
-set -euo pipefail
-jezero="$1"
-top="$2"
-work=$(mktemp -d)
-trap '[ -n "${KEEP:-}" ] || rm -rf "$work"' EXIT
+source "$(dirname "$0")/smoke_lib.sh"
 
-mkdir -p "$work/configs"
-sed -e "s#^table = .*#table = \"$top/data/atmosphere/jezero_standin.csv\"#" \
-    -e 's/^dagger_validation_episodes = .*/dagger_validation_episodes = [0, 400, 400]/' \
-    "$top/configs/jezero.toml" > "$work/configs/tiny.toml"
+scenario_copy tiny.toml -e 's/^dagger_validation_episodes = .*/dagger_validation_episodes = [0, 400, 400]/'
 grep -q '^dagger_validation_episodes = \[0, 400, 400\]' "$work/configs/tiny.toml"
 
 "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/run" --budget-scale 0.003 > "$work/train.log" 2>&1 ||
