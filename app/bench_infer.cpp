@@ -85,7 +85,7 @@ class AccuracyProbe {
       for (Eigen::Index f = 0; f < F; ++f)
         x(f) = data_->raw[i * static_cast<std::size_t>(F) + static_cast<std::size_t>(f)];
       const nn::Mat<float> shap = nn::deep_shap(head, x, bg).cast<float>();
-      const bool flagged = monitor_->p_attack(shap) > monitor_->threshold();
+      const bool flagged = monitor_->p_attack(agent, shap) > monitor_->threshold();
       correct += flagged == (data_->attacked[i] != 0);
     }
     const std::size_t n = it->second.size();
@@ -237,10 +237,12 @@ void run_infer(const InferOptions& o) {
                     {"agent", agent.index}});
   }
   {
-    const std::string file = (fs::path(o.bundle) / b.detector_file).string();
-    nn::Detector<float> det = nn::detector_from_graph(b.detector, b.arch, file);
+    // Every detector of a bundle has the same shape, so one times them all.
+    const nn::DetectorModel& dm = b.detectors.front();
+    const std::string file = (fs::path(o.bundle) / dm.file).string();
+    nn::Detector<float> det = nn::detector_from_graph(dm.graph, b.arch, file);
     // OpenCV 4.6 needs the batch fixed (tests/nn/test_opencv_dnn.cpp).
-    nn::Graph fixed_batch = b.detector;
+    nn::Graph fixed_batch = dm.graph;
     fixed_batch.inputs[0].shape = {3, 1, F};
     const std::string bytes = nn::to_onnx_bytes(fixed_batch);
     cv::dnn::Net net = cv::dnn::readNetFromONNX(bytes.data(), bytes.size());
@@ -298,8 +300,7 @@ void run_infer(const InferOptions& o) {
       throw InputError((fs::path(o.data) / "dataset.bin").string(), "",
                        fmt::format("holds {} x {} SHAP matrices, the bundle's are {} x {}",
                                    data.actions, data.features, b.arch.actions, b.arch.features()));
-    monitor = std::make_unique<trainer::DetectorMonitor>(
-        nn::detector_from_graph(b.detector, b.arch, b.detector_file), b.detector_threshold);
+    monitor = std::make_unique<trainer::DetectorMonitor>(b);
     accuracy = AccuracyProbe(data, *monitor, o.accuracy_samples);
   }
   // kBackground of the generated code: one count per agent (an int before).

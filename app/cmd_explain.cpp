@@ -113,7 +113,8 @@ void run_explain(ExplainOptions o) {
   nn::Value<double> s{{3, 1, F}, std::vector<double>(static_cast<std::size_t>(3 * F))};
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < F; ++i) s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
-  const double p_attack = nn::Runner<double>(b.detector, b.detector_file)
+  const nn::DetectorModel& det = b.detector_of(o.agent);
+  const double p_attack = nn::Runner<double>(det.graph, det.file)
                               .run({{nn::kShapInput, s}})
                               .at(nn::kAttackProb)
                               .data[0];
@@ -131,7 +132,7 @@ void run_explain(ExplainOptions o) {
   }
   fmt::print("{:>8}", "x");
   for (int i = 0; i < F; ++i) fmt::print(" {:>10.3e}", x(i));
-  fmt::print("\ndetector: P(attack) = {:.4f} -> {}\n", p_attack,
+  fmt::print("\ndetector ({}): P(attack) = {:.4f} -> {}\n", det.file, p_attack,
              p_attack > b.detector_threshold ? "ATTACK" : "clean");
   if (!o.json.empty()) {
     nlohmann::json j;

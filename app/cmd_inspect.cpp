@@ -21,6 +21,7 @@ struct InspectOptions {
   std::string bundle;
   std::int64_t create_seed = -1;
   bool tiny = false;
+  bool per_agent_detectors = false;
   std::vector<int> frame_gap_steps;
 };
 
@@ -57,8 +58,9 @@ void run_inspect(const InspectOptions& o) {
       arch.detector_lstm = 8;
       arch.detector_dense = 4;
     }
-    nn::Bundle b = nn::make_random_bundle(arch, static_cast<std::uint64_t>(o.create_seed), 3,
-                                          o.tiny ? 16 : 100, o.frame_gap_steps);
+    nn::Bundle b =
+        nn::make_random_bundle(arch, static_cast<std::uint64_t>(o.create_seed), 3,
+                               o.tiny ? 16 : 100, o.frame_gap_steps, o.per_agent_detectors);
     nn::write_bundle(o.bundle, b);
     spdlog::info("wrote a random bundle (seed {}) to {}", o.create_seed, o.bundle);
   }
@@ -79,8 +81,13 @@ void run_inspect(const InspectOptions& o) {
                a.background.size(), a.background.features.rows(),
                a.background.summary ? ", weighted summary" : "");
   }
-  fmt::print("  detector ({}), threshold {}\n", b.detector_file, b.detector_threshold);
-  print_graph(b.detector, b.detector_file);
+  fmt::print("  {} ({}), threshold {}\n",
+             b.detector_per_agent() ? "detectors, one per agent" : "detector, for every agent",
+             b.detectors.size(), b.detector_threshold);
+  for (const nn::DetectorModel& d : b.detectors) {
+    fmt::print("    {}\n", d.file);
+    print_graph(d.graph, d.file);
+  }
   fmt::print("  training: {} (seed {}, {:.1f} s)\n", b.training.command, b.training.seed,
              b.training.wall_time_s);
   for (const auto& [k, v] : b.training.evaluation) fmt::print("    {} = {}\n", k, v);
@@ -100,6 +107,8 @@ void register_inspect(CLI::App& app) {
       "--create-random", o->create_seed,
       "first write a bundle of randomly initialised networks (default widths) with this seed");
   cmd->add_flag("--tiny", o->tiny, "with --create-random: tiny widths (test fixtures)");
+  cmd->add_flag("--per-agent-detectors", o->per_agent_detectors,
+                "with --create-random: one detector per agent (detectorK.onnx)");
   cmd->add_option("--frame-gap-steps", o->frame_gap_steps,
                   "with --create-random: each agent's frame gap in control periods (1 where "
                   "omitted; [episode] frame_gap_steps)")

@@ -27,6 +27,7 @@ void register_train_detector(CLI::App& app) {
     std::string stage = "all";
     int benign_samples = 0;
     int after_attack_samples = 0;
+    std::string detectors = "auto";
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd =
@@ -55,6 +56,11 @@ void register_train_detector(CLI::App& app) {
                   "negatives; 0: none")
       ->check(CLI::Range(0, 100000000))
       ->capture_default_str();
+  cmd->add_option("--detectors", o->detectors,
+                  "what the bundle gets: auto (one per agent when they validate better, else one "
+                  "for all), shared or per-agent")
+      ->check(CLI::IsMember({"auto", "shared", "per-agent"}))
+      ->capture_default_str();
   cmd->callback([o] {
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, -1);
@@ -68,7 +74,8 @@ void register_train_detector(CLI::App& app) {
         (o->benign_samples > 0 ? " --benign-samples " + std::to_string(o->benign_samples) : "") +
         (o->after_attack_samples > 0
              ? " --after-attack-samples " + std::to_string(o->after_attack_samples)
-             : "");
+             : "") +
+        (o->detectors != "auto" ? " --detectors " + o->detectors : "");
     if (o->stage != "detector") {
       auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
       trainer::ShapDatasetOptions d;
@@ -79,7 +86,9 @@ void register_train_detector(CLI::App& app) {
       d.after_attack_samples = o->after_attack_samples;
       trainer::make_shap_dataset(sc, terrain, d);
     }
-    if (o->stage != "data") trainer::train_detectors(sc, o->data, o->bundle, command);
+    if (o->stage != "data")
+      trainer::train_detectors(sc, o->data, o->bundle, command,
+                               trainer::detector_export_from(o->detectors));
   });
 }
 

@@ -211,15 +211,19 @@ std::vector<Buffer> monitor_buffers(const QFlight& q) {
     trace = std::max(trace, trace_words(a));
     for (const QLayer& l : a.head) width = std::max({width, l.in, l.out});
   }
-  const QDetector& d = q.detector;
+  int hidden = 0, dense = 0;  // every detector runs in the same buffers
+  for (const QDetector& d : q.detectors) {
+    hidden = std::max(hidden, d.hidden);
+    dense = std::max(dense, d.head[0].out);
+  }
   return {{"trace", trace, 0, 1},
           {"g0", q.actions * width, 1, 1},
           {"g1", q.actions * width, 1, 1},
           {"r", width, 1, 1},
-          {"h", d.hidden, 2, 2},
-          {"c", d.hidden, 2, 2},
-          {"gates", 4 * d.hidden, 2, 2},
-          {"d0", d.head[0].out, 2, 2},
+          {"h", hidden, 2, 2},
+          {"c", hidden, 2, 2},
+          {"gates", 4 * hidden, 2, 2},
+          {"d0", dense, 2, 2},
           {"d1", 2, 2, 2}};
 }
 
@@ -381,27 +385,30 @@ const char* lstm_plan_name(target::LstmPlan p) {
   return "Int64";
 }
 
-std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& rom) {
-  const QDetector& d = q.detector;
-  std::string s = banner(q, "The LSTM attack detector over the 3 x F SHAP matrix.");
-  s += "#include \"jezero_internal.hpp\"\n\n" + abi_assert() +
-       "\nnamespace jezero::generated {\n\nnamespace {\n\n";
+// "detector" -> kDet, "detector2" -> kDet2: the prefix of its arrays.
+std::string detector_prefix(const QDetector& d) { return "kDet" + d.name.substr(8); }
+
+// One detector's arrays (in the file's anonymous namespace) and its run
+// function, `NAME_run`.
+std::string detector_code(const QDetector& d, const ArenaPlan& m, std::int64_t& rom,
+                          std::string& run) {
+  const std::string P = detector_prefix(d);
+  std::string s;
   const bool b64 = d.plan == target::LstmPlan::Int64;
   s += fmt::format(
-      "// LSTM: x Q{}, W Q{}, R Q{}, acc Q{} summed {} (|acc| <= {:.0f}), gates Q12 -> Q15, c "
+      "// {}: LSTM x Q{}, W Q{}, R Q{}, acc Q{} summed {} (|acc| <= {:.0f}), gates Q12 -> Q15, c "
       "Q12, h Q15. W is [F][4H] and R [H][4H] (gate-minor).\n",
-      d.x_frac, d.w_frac, d.r_frac, d.acc_frac(), d.plan_note(), d.acc_bound);
-  s += array("int16_t", "kDetW", transposed(d.w, 4 * d.hidden, d.features));
-  s += array("int16_t", "kDetR", transposed(d.r, 4 * d.hidden, d.hidden));
-  s += array(acc_type(b64), "kDetB", d.b, b64);
+      d.name, d.x_frac, d.w_frac, d.r_frac, d.acc_frac(), d.plan_note(), d.acc_bound);
+  s += array("int16_t", P + "W", transposed(d.w, 4 * d.hidden, d.features));
+  s += array("int16_t", P + "R", transposed(d.r, 4 * d.hidden, d.hidden));
+  s += array(acc_type(b64), P + "B", d.b, b64);
   rom = static_cast<std::int64_t>(2 * (d.w.size() + d.r.size()) + d.b.size() * (b64 ? 8 : 4));
   for (std::size_t l = 0; l < d.head.size(); ++l)
-    rom += layer_arrays(s, "kDetDense" + std::to_string(l), d.head[l]);
+    rom += layer_arrays(s, P + "Dense" + std::to_string(l), d.head[l]);
   const QLayer& d0 = d.head[0];
   const QLayer& d1 = d.head[1];
-  s += fmt::format(
-      "\n}}  // namespace\n\n"
-      "int16_t detector_run(const int16_t* shap, int16_t* arena) {{\n"
+  run += fmt::format(
+      "int16_t {}_run(const int16_t* shap, int16_t* arena) {{\n"
       "  int16_t* const h = arena + {};\n"
       "  int16_t* const c = arena + {};\n"
       "  int16_t* const gates = arena + {};\n"
@@ -410,17 +417,35 @@ std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& ro
       "  target::zero_all16<{}>(h);\n"
       "  target::zero_all16<{}>(c);\n"
       "  for (int t = 0; t < 3; ++t)\n"
-      "    target::lstm_step<{}, {}, target::LstmPlan::{}>(shap + t * {}, kDetW, kDetR, kDetB, {}, "
+      "    target::lstm_step<{}, {}, target::LstmPlan::{}>(shap + t * {}, {P}W, {P}R, {P}B, {}, "
       "kSigmoidTable, "
       "kTanhTable, h, c, gates);\n"
-      "  target::dense<{}, {}, {}>(h, kDetDense0W, kDetDense0B, {}, Act::Relu, d0);\n"
-      "  target::dense<{}, {}, {}>(d0, kDetDense1W, kDetDense1B, {}, Act::None, d1);\n"
+      "  target::dense<{}, {}, {}>(h, {P}Dense0W, {P}Dense0B, {}, Act::Relu, d0);\n"
+      "  target::dense<{}, {}, {}>(d0, {P}Dense1W, {P}Dense1B, {}, Act::None, d1);\n"
       "  return target::table_lookup(kSigmoidTable, d1[0]);\n"
-      "}}\n\n}}  // namespace jezero::generated\n",
-      m.offset.at("h"), m.offset.at("c"), m.offset.at("gates"), m.offset.at("d0"),
+      "}}\n\n",
+      d.name, m.offset.at("h"), m.offset.at("c"), m.offset.at("gates"), m.offset.at("d0"),
       m.offset.at("d1"), d.hidden, d.hidden, d.features, d.hidden, lstm_plan_name(d.plan),
       d.features, d.shift(), d0.in, d0.out, acc_args(d0), d0.shift(), d1.in, d1.out, acc_args(d1),
-      d1.shift());
+      d1.shift(), fmt::arg("P", P));
+  return s;
+}
+
+std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& rom) {
+  std::string s = banner(q, q.detectors.size() == 1
+                                ? "The LSTM attack detector over the 3 x F SHAP matrix."
+                                : "The LSTM attack detectors over the 3 x F SHAP matrix, one per "
+                                  "agent.");
+  s += "#include \"jezero_internal.hpp\"\n\n" + abi_assert() +
+       "\nnamespace jezero::generated {\n\nnamespace {\n\n";
+  std::string runs;
+  rom = 0;
+  for (const QDetector& d : q.detectors) {
+    std::int64_t r = 0;
+    s += detector_code(d, m, r, runs);
+    rom += r;
+  }
+  s += "\n}  // namespace\n\n" + runs + "}  // namespace jezero::generated\n";
   return s;
 }
 
@@ -482,11 +507,13 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "// The two halves of monitor_step, for tests and timing.\n"
       "int32_t shap_step(int32_t agent, const int16_t features[kFeatures],\n"
       "                  int16_t shap_out[kActions * kFeatures]);\n"
-      "int16_t detector_step(const int16_t shap[kActions * kFeatures]);\n\n"
+      "// P(attack) at Q15 by the detector that watches `agent`; 0 when agent is not\n"
+      "// 1..kAgents.\n"
+      "int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures]);\n\n"
       "}}  // namespace jezero::generated\n",
       q.px, q.px * q.px * q.channels, q.features, q.actions, q.agents.size(), nbg, gaps,
-      max_gap + 1, ff, q.shap_frac, q.detector.threshold_q15, q.thrust_xy_max_n, q.thrust_z_max_n,
-      2 * e.gnc.words + 4 * wide_words(q),
+      max_gap + 1, ff, q.shap_frac, q.detectors.front().threshold_q15, q.thrust_xy_max_n,
+      q.thrust_z_max_n, 2 * e.gnc.words + 4 * wide_words(q),
       2 * e.monitor.words + 4 * wide_words(q) + 8 * q.actions * q.features);
   return s;
 }
@@ -508,8 +535,9 @@ std::string internal_header(const QFlight& q) {
         "void agent{0}_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t* acc,\n"
         "                 int16_t* shap);\n",
         a.index);
-  s += "int16_t detector_run(const int16_t* shap, int16_t* arena);\n\n}  // namespace "
-       "jezero::generated\n";
+  for (const QDetector& d : q.detectors)
+    s += fmt::format("int16_t {}_run(const int16_t* shap, int16_t* arena);\n", d.name);
+  s += "\n}  // namespace jezero::generated\n";
   return s;
 }
 
@@ -588,13 +616,17 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
   s += "    default:\n"
        "      for (int i = 0; i < kActions * kFeatures; ++i) shap_out[i] = 0;\n"
        "      return kErrBadAgent;\n  }\n}\n\n";
-  s += "int16_t detector_step(const int16_t shap[kActions * kFeatures]) {\n"
-       "  return detector_run(shap, g_monitor_arena);\n}\n\n";
+  s += "int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures]) {\n"
+       "  switch (agent) {\n";
+  for (const QAgent& a : q.agents)
+    s += fmt::format("    case {}:\n      return {}_run(shap, g_monitor_arena);\n", a.index,
+                     q.detector_of(a).name);
+  s += "    default:\n      return 0;\n  }\n}\n\n";
   s += "int32_t monitor_step(int32_t agent, const int16_t features[kFeatures],\n"
        "                     int16_t shap_out[kActions * kFeatures], int16_t* p_attack_q15,\n"
        "                     bool* attack) {\n"
        "  const int32_t status = shap_step(agent, features, shap_out);\n"
-       "  const int16_t p = status == 0 ? detector_step(shap_out) : int16_t{0};\n"
+       "  const int16_t p = status == 0 ? detector_step(agent, shap_out) : int16_t{0};\n"
        "  *p_attack_q15 = p;\n"
        "  *attack = p > kAttackThresholdQ15;\n"
        "  return status;\n}\n\n}  // namespace jezero::generated\n";

@@ -131,8 +131,9 @@ FAgent float_agent(const nn::Bundle& b, std::size_t agent) {
   return a;
 }
 
-FDetector float_detector(const nn::Bundle& b) {
-  const nn::Detector<float> d = nn::detector_from_graph(b.detector, b.arch, b.detector_file);
+FDetector float_detector(const nn::Bundle& b, std::size_t k) {
+  const nn::DetectorModel& m = b.detectors.at(k);
+  const nn::Detector<float> d = nn::detector_from_graph(m.graph, b.arch, m.file);
   FDetector f;
   f.features = d.lstm.input();
   f.hidden = d.lstm.hidden();
@@ -144,8 +145,7 @@ FDetector float_detector(const nn::Bundle& b) {
     f.head.push_back(dense_of(d.head.layers[i], d.head.acts[i]));
   if (f.head.size() != 2 || f.head[0].act != QAct::Relu || f.head[1].act != QAct::Sigmoid ||
       f.head[1].out != 1)
-    throw InputError(b.detector_file, "detector.dense",
-                     "codegen needs dense ReLU then dense Sigmoid to 1");
+    throw InputError(m.file, "detector.dense", "codegen needs dense ReLU then dense Sigmoid to 1");
   return f;
 }
 

@@ -51,7 +51,8 @@ struct FAgentTrace {
 
 // Only graphs with the layout nn/export.hpp writes (docs/codegen.md).
 FAgent float_agent(const nn::Bundle& b, std::size_t agent);
-FDetector float_detector(const nn::Bundle& b);
+// The bundle's detector k (0-based in b.detectors).
+FDetector float_detector(const nn::Bundle& b, std::size_t k);
 
 // frames: HWC RGB uint8, px * px * 3 bytes each.
 FAgentTrace run_agent(const FAgent& a, const std::uint8_t* frame_t, const std::uint8_t* frame_prev);

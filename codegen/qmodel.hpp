@@ -103,10 +103,14 @@ struct QAgent {
   // kBackgroundGridBits); else float and fixed DeepSHAP explain against
   // slightly different backgrounds, and the report says so.
   double bg_rounding_max = 0.0;
+  int detector = 0;  // the detector that watches it: QFlight::detectors[detector]
   std::vector<TensorInfo> tensors;
 };
 
 struct QDetector {
+  // "detector" when one watches every agent, "detectorK" for agent K's own:
+  // the prefix of its tensors and of its generated symbols.
+  std::string name = "detector";
   int features = 0, hidden = 0;
   int x_frac = 0, w_frac = 0, r_frac = 0;  // acc frac = x_frac + w_frac = 15 + r_frac
   bool acc64 = false;
@@ -130,7 +134,10 @@ struct QFlight {
   std::vector<QAgent> agents;
   int shap_frac = 0;  // format of the SHAP values (and the detector input)
   TensorInfo shap_info;
-  QDetector detector;
+  std::vector<QDetector> detectors;  // one for every agent, or one per agent
+  const QDetector& detector_of(const QAgent& a) const {
+    return detectors.at(static_cast<std::size_t>(a.detector));
+  }
   std::vector<std::int16_t> tanh_table, sigmoid_table;  // kTableEntries each
   double thrust_xy_max_n = 0.0, thrust_z_max_n = 0.0;   // N
 };

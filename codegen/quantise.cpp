@@ -335,6 +335,74 @@ std::vector<std::int16_t> make_table(QAct f) {
   return t;
 }
 
+namespace {
+
+// One detector's formats and proofs; its input is the SHAP format. The
+// calibration matrices set the dense layer's format.
+QDetector quantise_detector(const FDetector& fd, const std::string& name, int shap_frac,
+                            double threshold,
+                            const std::vector<const std::vector<double>*>& calib_shap) {
+  QDetector d;
+  d.name = name;
+  d.features = fd.features;
+  d.hidden = fd.hidden;
+  d.x_frac = shap_frac;
+  const int acc_frac =
+      std::min(d.x_frac + frac_for(max_abs(fd.w), -8, 40), 15 + frac_for(max_abs(fd.r), -8, 40));
+  if (acc_frac < target::kTableInFrac)
+    throw std::runtime_error("range analysis: " + d.name + " gate accumulator format below Q12");
+  d.w_frac = acc_frac - d.x_frac;
+  d.r_frac = acc_frac - 15;
+  for (double v : fd.w) d.w.push_back(q16(v, d.w_frac));
+  for (double v : fd.r) d.r.push_back(q16(v, d.r_frac));
+  for (double v : fd.b) d.b.push_back(std::llround(std::ldexp(v, acc_frac)));
+  {
+    double bound = 0.0;
+    const int H = d.hidden, F = d.features;
+    for (int g = 0; g < 4 * H; ++g) {
+      double s = std::abs(static_cast<double>(d.b[static_cast<std::size_t>(g)]));
+      for (int i = 0; i < F; ++i) s += std::abs(d.w[static_cast<std::size_t>(g * F + i)]) * 32768.0;
+      for (int j = 0; j < H; ++j) s += std::abs(d.r[static_cast<std::size_t>(g * H + j)]) * 32767.0;
+      bound = std::max(bound, s);
+    }
+    d.acc_bound = bound + std::ldexp(1.0, d.shift() - 1);
+    if (d.acc_bound >= kTwo62) throw std::runtime_error("range analysis: " + d.name + " LSTM");
+    d.acc64 = d.acc_bound >= kTwo31;
+    d.plan = lstm_plan(d);
+  }
+  double d1_max = 0.0;
+  std::vector<double> d1;
+  for (const std::vector<double>* phi : calib_shap) {
+    run_detector(fd, *phi, &d1);
+    d1_max = std::max(d1_max, max_abs(d1));
+  }
+  d.head.push_back(make_layer(QLayer::Kind::Dense, d.name + ".dense0", fd.head[0].in,
+                              fd.head[0].out, 0, fd.head[0].w, fd.head[0].b, QAct::Relu, 15,
+                              d1_max));
+  Range range{-32768, 32767};  // h, Q15
+  double interval = prove(d.head[0], 32767.0, 1.0, fd.head[0].w, fd.head[0].b, range, &range);
+  d.tensors.push_back(
+      info(d.name + ".gates", 4 * d.hidden, 12, std::numeric_limits<double>::quiet_NaN(), 8.0));
+  d.tensors.push_back(
+      info(d.name + ".c", d.hidden, 12, std::numeric_limits<double>::quiet_NaN(), 3.0));
+  d.tensors.push_back(
+      info(d.name + ".h", d.hidden, 15, std::numeric_limits<double>::quiet_NaN(), 1.0));
+  d.tensors.push_back(
+      info(d.name + ".dense0", fd.head[0].out, d.head[0].out_frac, d1_max, interval));
+  const double in1 = std::min(interval, format_max(d.head[0].out_frac));
+  d.head.push_back(make_layer(QLayer::Kind::Dense, d.name + ".dense1", fd.head[1].in,
+                              fd.head[1].out, 0, fd.head[1].w, fd.head[1].b, QAct::Sigmoid,
+                              d.head[0].out_frac, 0.0));
+  interval = prove(d.head[1], std::min(32768.0, std::ceil(std::ldexp(in1, d.head[0].out_frac))),
+                   in1, fd.head[1].w, fd.head[1].b, range, nullptr);
+  d.tensors.push_back(
+      info(d.name + ".dense1", 1, 12, std::numeric_limits<double>::quiet_NaN(), interval));
+  d.threshold_q15 = q16(threshold, 15);
+  return d;
+}
+
+}  // namespace
+
 Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibration,
                    const QuantiseOptions& opt) {
   if (calibration.empty()) throw InputError("calibration", "", "no calibration frames");
@@ -357,7 +425,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       throw InputError("calibration", "frame", "frames must be px*px*3 bytes");
 
   double shap_max = 0.0;
-  std::vector<std::vector<double>> calib_shap;  // float SHAP matrices, for the detector
+  std::vector<std::vector<std::vector<double>>> calib_shap;  // per agent: float SHAP matrices
   for (std::size_t k = 0; k < b.agents.size(); ++k) {
     FAgent fa = float_agent(b, k);
     QAgent a;
@@ -477,6 +545,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
 
     // DeepSHAP multiplier formats from the calibration features.
     std::vector<double> m_max(fa.head.size(), 0.0), mm;
+    std::vector<std::vector<double>> agent_shap;
     const std::size_t nshap = std::min(feats.size(), static_cast<std::size_t>(opt.shap_frames));
     for (std::size_t s = 0; s < nshap; ++s) {
       // Spread the subset over the whole calibration set (clean and attacked).
@@ -484,8 +553,9 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       std::vector<double> phi = run_shap(fa, feats[idx], bg, &mm);
       for (std::size_t l = 0; l < mm.size(); ++l) m_max[l] = std::max(m_max[l], mm[l]);
       shap_max = std::max(shap_max, max_abs(phi));
-      calib_shap.push_back(std::move(phi));
+      agent_shap.push_back(std::move(phi));
     }
+    calib_shap.push_back(std::move(agent_shap));
     int g_frac = target::kRescaleFrac;
     for (std::size_t l = fa.head.size(); l-- > 0;) {
       QShapLayer& s = a.shap[l];
@@ -532,63 +602,20 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
   q.shap_info = info("shap", q.actions * q.features, q.shap_frac, shap_max,
                      std::numeric_limits<double>::quiet_NaN());
 
-  // Detector.
-  out.detector = float_detector(b);
-  const FDetector& fd = out.detector;
-  QDetector& d = q.detector;
-  d.features = fd.features;
-  d.hidden = fd.hidden;
-  d.x_frac = q.shap_frac;
-  const int acc_frac =
-      std::min(d.x_frac + frac_for(max_abs(fd.w), -8, 40), 15 + frac_for(max_abs(fd.r), -8, 40));
-  if (acc_frac < target::kTableInFrac)
-    throw std::runtime_error("range analysis: detector gate accumulator format below Q12");
-  d.w_frac = acc_frac - d.x_frac;
-  d.r_frac = acc_frac - 15;
-  for (double v : fd.w) d.w.push_back(q16(v, d.w_frac));
-  for (double v : fd.r) d.r.push_back(q16(v, d.r_frac));
-  for (double v : fd.b) d.b.push_back(std::llround(std::ldexp(v, acc_frac)));
-  {
-    double bound = 0.0;
-    const int H = d.hidden, F = d.features;
-    for (int g = 0; g < 4 * H; ++g) {
-      double s = std::abs(static_cast<double>(d.b[static_cast<std::size_t>(g)]));
-      for (int i = 0; i < F; ++i) s += std::abs(d.w[static_cast<std::size_t>(g * F + i)]) * 32768.0;
-      for (int j = 0; j < H; ++j) s += std::abs(d.r[static_cast<std::size_t>(g * H + j)]) * 32767.0;
-      bound = std::max(bound, s);
-    }
-    d.acc_bound = bound + std::ldexp(1.0, d.shift() - 1);
-    if (d.acc_bound >= kTwo62) throw std::runtime_error("range analysis: detector LSTM");
-    d.acc64 = d.acc_bound >= kTwo31;
-    d.plan = lstm_plan(d);
+  // Detectors: one for every agent, or agent k's own, each calibrated on
+  // the SHAP matrices of the agents it watches.
+  const bool per_agent = b.detector_per_agent();
+  for (QAgent& a : q.agents) a.detector = per_agent ? a.index - 1 : 0;
+  for (std::size_t k = 0; k < b.detectors.size(); ++k) {
+    std::vector<const std::vector<double>*> watched;
+    for (std::size_t ai = 0; ai < q.agents.size(); ++ai)
+      if (q.agents[ai].detector == static_cast<int>(k))
+        for (const auto& phi : calib_shap[ai]) watched.push_back(&phi);
+    out.detectors.push_back(float_detector(b, k));
+    q.detectors.push_back(quantise_detector(
+        out.detectors.back(), per_agent ? "detector" + std::to_string(k + 1) : "detector",
+        q.shap_frac, b.detector_threshold, watched));
   }
-  double d1_max = 0.0;
-  std::vector<double> d1;
-  for (const auto& phi : calib_shap) {
-    run_detector(fd, phi, &d1);
-    d1_max = std::max(d1_max, max_abs(d1));
-  }
-  d.head.push_back(make_layer(QLayer::Kind::Dense, "detector.dense0", fd.head[0].in, fd.head[0].out,
-                              0, fd.head[0].w, fd.head[0].b, QAct::Relu, 15, d1_max));
-  Range range{-32768, 32767};  // h, Q15
-  double interval = prove(d.head[0], 32767.0, 1.0, fd.head[0].w, fd.head[0].b, range, &range);
-  d.tensors.push_back(
-      info("detector.gates", 4 * d.hidden, 12, std::numeric_limits<double>::quiet_NaN(), 8.0));
-  d.tensors.push_back(
-      info("detector.c", d.hidden, 12, std::numeric_limits<double>::quiet_NaN(), 3.0));
-  d.tensors.push_back(
-      info("detector.h", d.hidden, 15, std::numeric_limits<double>::quiet_NaN(), 1.0));
-  d.tensors.push_back(
-      info("detector.dense0", fd.head[0].out, d.head[0].out_frac, d1_max, interval));
-  const double in1 = std::min(interval, format_max(d.head[0].out_frac));
-  d.head.push_back(make_layer(QLayer::Kind::Dense, "detector.dense1", fd.head[1].in, fd.head[1].out,
-                              0, fd.head[1].w, fd.head[1].b, QAct::Sigmoid, d.head[0].out_frac,
-                              0.0));
-  interval = prove(d.head[1], std::min(32768.0, std::ceil(std::ldexp(in1, d.head[0].out_frac))),
-                   in1, fd.head[1].w, fd.head[1].b, range, nullptr);
-  d.tensors.push_back(
-      info("detector.dense1", 1, 12, std::numeric_limits<double>::quiet_NaN(), interval));
-  d.threshold_q15 = q16(b.detector_threshold, 15);
 
   // Saturation on the calibration data, through the integer reference.
   ref::SatCount sat_monitor;
@@ -611,7 +638,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       if (i % every != 0) continue;
       ref::shap(q, a, f.data(), s.data(), &sat);
       bool attack = false;
-      ref::detector(q, s.data(), &attack, &sat_monitor);
+      ref::detector(q, a.index, s.data(), &attack, &sat_monitor);
       auto& e = sat_monitor.by_tensor["shap"];
       for (std::int16_t v : s) e.first += v == 32767 || v == -32768 ? 1 : 0;
       e.second += static_cast<std::int64_t>(s.size());
@@ -620,7 +647,8 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       fill(sat, t, t.name == "features" ? a.extractor.back().name : t.name);
   }
   fill(sat_monitor, q.shap_info, "shap");
-  for (TensorInfo& t : q.detector.tensors) fill(sat_monitor, t, t.name);
+  for (QDetector& d : q.detectors)
+    for (TensorInfo& t : d.tensors) fill(sat_monitor, t, t.name);
   return out;
 }
 

@@ -26,7 +26,7 @@ struct QuantiseOptions {
 struct Quantised {
   QFlight q;
   std::vector<FAgent> agents;
-  FDetector detector;
+  std::vector<FDetector> detectors;         // as QFlight::detectors
   std::vector<nn::Background> backgrounds;  // per agent (index agent - 1)
 };
 

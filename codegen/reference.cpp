@@ -254,9 +254,12 @@ void shap(const QFlight& q, const QAgent& a, const std::int16_t* features, std::
     out[i] = saturate(round_shift(acc[i], shift), sat, "shap");
 }
 
-std::int16_t detector(const QFlight& q, const std::int16_t* shap_values, bool* attack,
+std::int16_t detector(const QFlight& q, int agent, const std::int16_t* shap_values, bool* attack,
                       SatCount* sat) {
-  const QDetector& d = q.detector;
+  *attack = false;
+  if (agent < 1 || agent > static_cast<int>(q.agents.size())) return 0;
+  const QDetector& d = q.detector_of(q.agents[static_cast<std::size_t>(agent - 1)]);
+  const std::string gates = d.name + ".gates", cell = d.name + ".c", hidden = d.name + ".h";
   const int H = d.hidden, F = d.features;
   std::vector<std::int64_t> h(static_cast<std::size_t>(H), 0), c = h;
   std::vector<std::int64_t> gate(static_cast<std::size_t>(4 * H));
@@ -268,7 +271,7 @@ std::int16_t detector(const QFlight& q, const std::int16_t* shap_values, bool* a
       for (int j = 0; j < H; ++j)
         acc +=
             std::int64_t{d.r[static_cast<std::size_t>(g * H + j)]} * h[static_cast<std::size_t>(j)];
-      const std::int16_t pre = saturate(round_shift(acc, d.shift()), sat, "detector.gates");
+      const std::int16_t pre = saturate(round_shift(acc, d.shift()), sat, gates);
       gate[static_cast<std::size_t>(g)] = lookup(g < 3 * H ? q.sigmoid_table : q.tanh_table, pre);
     }
     for (int j = 0; j < H; ++j) {
@@ -276,9 +279,9 @@ std::int16_t detector(const QFlight& q, const std::int16_t* shap_values, bool* a
       const std::int64_t ig = gate[jj], og = gate[jj + static_cast<std::size_t>(H)];
       const std::int64_t fg = gate[jj + 2 * static_cast<std::size_t>(H)];
       const std::int64_t gg = gate[jj + 3 * static_cast<std::size_t>(H)];
-      c[jj] = saturate(round_shift(fg * c[jj], 15) + round_shift(ig * gg, 18), sat, "detector.c");
+      c[jj] = saturate(round_shift(fg * c[jj], 15) + round_shift(ig * gg, 18), sat, cell);
       const std::int64_t tc = lookup(q.tanh_table, static_cast<std::int16_t>(c[jj]));
-      h[jj] = saturate(round_shift(og * tc, 15), sat, "detector.h");
+      h[jj] = saturate(round_shift(og * tc, 15), sat, hidden);
     }
   }
   Vec16 pre, post;

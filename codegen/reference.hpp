@@ -43,8 +43,10 @@ HeadTrace head(const QFlight& q, const QAgent& a, const std::int16_t* features,
 // A x F SHAP values at Q(q.shap_frac), row-major.
 void shap(const QFlight& q, const QAgent& a, const std::int16_t* features, std::int16_t* out,
           SatCount* sat = nullptr);
-// P(attack) in Q15 from A x F SHAP values; *attack = p > threshold.
-std::int16_t detector(const QFlight& q, const std::int16_t* shap, bool* attack,
+// P(attack) in Q15 from agent `agent`'s A x F SHAP values, by the detector
+// that watches it; *attack = p > threshold. 0 and no attack for an agent
+// not in 1..agents (as the generated detector_step).
+std::int16_t detector(const QFlight& q, int agent, const std::int16_t* shap, bool* attack,
                       SatCount* sat = nullptr);
 
 // 1-based agent index flying at this altitude.

@@ -65,12 +65,13 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
         shap_sum += err;
       }
       bool attack = false;
-      const double p = run_detector(qz.detector, phi);
-      const double pq = ref::detector(q, s.data(), &attack) / 32768.0;
+      const FDetector& fdet = qz.detectors.at(static_cast<std::size_t>(a.detector));
+      const double p = run_detector(fdet, phi);
+      const double pq = ref::detector(q, a.index, s.data(), &attack) / 32768.0;
       ae.p_attack_max = std::max(ae.p_attack_max, std::abs(p - pq));
       std::vector<double> sq(s.size());
       for (std::size_t j = 0; j < s.size(); ++j) sq[j] = s[j] * sf;
-      const double p_on_fixed = run_detector(qz.detector, sq);
+      const double p_on_fixed = run_detector(fdet, sq);
       ae.p_attack_from_shap_max = std::max(ae.p_attack_from_shap_max, std::abs(p_on_fixed - p));
       ae.p_attack_detector_own_max =
           std::max(ae.p_attack_detector_own_max, std::abs(pq - p_on_fixed));
@@ -177,14 +178,20 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
     s += fmt::format("| agent {} DeepSHAP ({} background samples) | - | {} | {} |\n", a.index,
                      a.background, sm, srom);
   }
-  const QDetector& d = q.detector;
-  std::int64_t dp = static_cast<std::int64_t>(d.w.size() + d.r.size() + d.b.size());
-  std::int64_t dm = 3 * static_cast<std::int64_t>(d.w.size() + d.r.size());
-  for (const QLayer& l : d.head) {
-    dp += l.params();
-    dm += l.macs();
+  for (const QDetector& d : q.detectors) {
+    std::int64_t dp = static_cast<std::int64_t>(d.w.size() + d.r.size() + d.b.size());
+    std::int64_t dm = 3 * static_cast<std::int64_t>(d.w.size() + d.r.size());
+    for (const QLayer& l : d.head) {
+      dp += l.params();
+      dm += l.macs();
+    }
+    std::string watches;
+    for (const QAgent& a : q.agents)
+      if (&q.detector_of(a) == &d)
+        watches += fmt::format("{}{}", watches.empty() ? "" : ", ", a.index);
+    s += fmt::format("| {} (watches agent{} {}) | {} | {} | - |\n", d.name,
+                     q.detectors.size() == 1 ? "s" : "", watches, dp, dm);
   }
-  s += fmt::format("| detector | {} | {} | - |\n", dp, dm);
   s += fmt::format("| tables (tanh, sigmoid) | - | - | {} |\n\n", 8 * q.tanh_table.size());
   s += fmt::format(
       "RAM: GNC arena {} bytes (without liveness reuse {}) + wide head trace {} bytes; monitor "
@@ -261,15 +268,20 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
     s += "\n";
   }
   s += fmt::format(
-      "### SHAP and detector\n\nSHAP values Q{} (mean over the background in int64, Q16 weights). "
-      "LSTM: x Q{}, W Q{}, R Q{}, accumulator Q{} (proved max {:.4g} LSB), summed {}; gates "
-      "Q12 -> tables -> Q15, cell Q12 (|c| <= 3 after 3 steps), h Q15. Threshold {} (Q15).\n\n",
-      q.shap_frac, d.x_frac, d.w_frac, d.r_frac, d.acc_frac(), d.acc_bound, d.plan_note(),
-      d.threshold_q15);
-  layer_table(s, d.head);
-  s += "\n";
+      "### SHAP and detector{}\n\nSHAP values Q{} (mean over the background in int64, "
+      "Q16 weights).\n\n",
+      q.detectors.size() == 1 ? "" : "s", q.shap_frac);
   std::vector<TensorInfo> ts{q.shap_info};
-  ts.insert(ts.end(), d.tensors.begin(), d.tensors.end());
+  for (const QDetector& d : q.detectors) {
+    s += fmt::format(
+        "{}: LSTM x Q{}, W Q{}, R Q{}, accumulator Q{} (proved max {:.4g} LSB), summed {}; gates "
+        "Q12 -> tables -> Q15, cell Q12 (|c| <= 3 after 3 steps), h Q15. Threshold {} (Q15).\n\n",
+        d.name, d.x_frac, d.w_frac, d.r_frac, d.acc_frac(), d.acc_bound, d.plan_note(),
+        d.threshold_q15);
+    layer_table(s, d.head);
+    s += "\n";
+    ts.insert(ts.end(), d.tensors.begin(), d.tensors.end());
+  }
   tensor_table(s, ts);
   return s;
 }

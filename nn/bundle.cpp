@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
@@ -192,6 +193,14 @@ std::vector<AltitudeBand> default_bands(double agent1_above_m, double agent3_bel
   return b;
 }
 
+const DetectorModel& Bundle::detector_of(int index) const {
+  if (detectors.empty()) throw std::logic_error("bundle without a detector");
+  if (detectors.size() == 1) return detectors.front();
+  if (index < 1 || index > static_cast<int>(detectors.size()))
+    throw std::out_of_range("detector_of: no agent " + std::to_string(index));
+  return detectors[static_cast<std::size_t>(index - 1)];
+}
+
 void write_bundle(const fs::path& dir, Bundle& b) {
   fs::create_directories(dir);
   b.file_sha256.clear();
@@ -200,7 +209,15 @@ void write_bundle(const fs::path& dir, Bundle& b) {
     b.file_sha256[name] = sha256_hex(bytes);
   };
   json agents = json::array();
-  std::set<std::string> names{kManifestFile, b.detector_file};
+  if (b.detectors.size() != 1 && b.detectors.size() != b.agents.size())
+    throw std::invalid_argument("write_bundle: one detector, or one per agent");
+  std::set<std::string> names{kManifestFile};
+  json detector_files = json::array();
+  for (const DetectorModel& d : b.detectors) {
+    if (!names.insert(d.file).second)
+      throw std::invalid_argument("write_bundle: file name " + d.file + " used twice");
+    detector_files.push_back(d.file);
+  }
   for (auto& a : b.agents) {
     if (a.background_file.empty()) a.background_file = background_file_name(a.index);
     for (const std::string* n : {&a.file, &a.background_file})
@@ -220,7 +237,7 @@ void write_bundle(const fs::path& dir, Bundle& b) {
                         {"samples", a.background.size()},
                         {"summary", a.background.summary}}}});
   }
-  put(b.detector_file, to_onnx_bytes(b.detector));
+  for (const DetectorModel& d : b.detectors) put(d.file, to_onnx_bytes(d.graph));
   b.format_version = kBundleFormatVersion;
   json m = {{"format", kBundleFormat},
             {"format_version", kBundleFormatVersion},
@@ -242,7 +259,8 @@ void write_bundle(const fs::path& dir, Bundle& b) {
                "Fx = a0*thrust_xy_max_n, Fy = a1*thrust_xy_max_n, Fz = (a2+1)/2*thrust_z_max_n"}}},
             {"agents", agents},
             {"detector",
-             {{"file", b.detector_file},
+             {{"files", detector_files},
+              {"per_agent", b.detector_per_agent()},
               {"input", kShapInput},
               {"output", kAttackProb},
               {"threshold", b.detector_threshold}}},
@@ -384,17 +402,35 @@ Bundle read_bundle(const fs::path& dir) {
     b.agents.push_back(std::move(a));
   }
   const json& det = r.at(m, "detector", "");
-  b.detector_file = r.get<std::string>(det, "file", "detector.", "a file name");
+  std::vector<std::pair<std::string, std::string>> det_files;  // name, field
+  if (b.format_version >= 4) {
+    const json& files = r.at(det, "files", "detector.");
+    if (!files.is_array() || (files.size() != 1 && files.size() != b.agents.size()))
+      r.fail("detector.files", "expected a list of 1 file name (one detector for every agent) or " +
+                                   std::to_string(b.agents.size()) + " (one per agent)");
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      const std::string field = "detector.files[" + std::to_string(i) + "]";
+      if (!files[i].is_string()) r.fail(field, "expected a file name");
+      det_files.emplace_back(files[i].get<std::string>(), field);
+    }
+  } else {
+    det_files.emplace_back(r.get<std::string>(det, "file", "detector.", "a file name"),
+                           "detector.file");
+  }
   b.detector_threshold = r.get<double>(det, "threshold", "detector.", "a number in (0, 1)");
   if (!(b.detector_threshold > 0.0 && b.detector_threshold < 1.0))
     r.fail("detector.threshold", "expected a number in (0, 1)");
-  {
-    const std::string f = (dir / b.detector_file).string();
-    b.detector = from_onnx_bytes(load(b.detector_file, "detector.file"), f);
-    expect_io(b.detector, f, true, kShapInput, {3, -1, F});
-    expect_io(b.detector, f, false, kAttackProb, {-1, 1});
+  b.detectors.clear();
+  for (const auto& [name, field] : det_files) {
+    const std::string f = (dir / name).string();
+    DetectorModel d;
+    d.file = name;
+    d.graph = from_onnx_bytes(load(name, field), f);
+    expect_io(d.graph, f, true, kShapInput, {3, -1, F});
+    expect_io(d.graph, f, false, kAttackProb, {-1, 1});
     Value<float> s{{3, 2, F}, std::vector<float>(static_cast<std::size_t>(6 * F), 0.1f)};
-    dry_run(b.detector, f, {{kShapInput, s}}, {{kAttackProb, {2, 1}}});
+    dry_run(d.graph, f, {{kShapInput, s}}, {{kAttackProb, {2, 1}}});
+    b.detectors.push_back(std::move(d));
   }
   if (b.format_version == 1) {
     // Format 1 held one background (agent 1's features) for every agent:
@@ -419,7 +455,8 @@ Bundle read_bundle(const fs::path& dir) {
 }
 
 Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
-                          int background_samples, const std::vector<int>& frame_gap_steps) {
+                          int background_samples, const std::vector<int>& frame_gap_steps,
+                          bool per_agent_detectors) {
   arch.validate();
   Rng rng(seed);
   Bundle b;
@@ -439,9 +476,16 @@ Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
     a.graph = agent_graph(actor, arch, "agent" + std::to_string(k));
     b.agents.push_back(std::move(a));
   }
-  Detector<float> det(arch);
-  det.init(rng);
-  b.detector = detector_graph(det, "detector");
+  // Detector 1 draws where the single detector always drew, so a bundle
+  // with per-agent detectors has the same agents and backgrounds.
+  const auto add_detector = [&](int k) {
+    Detector<float> det(arch);
+    det.init(rng);
+    const std::string name = per_agent_detectors ? "detector" + std::to_string(k) : "detector";
+    b.detectors.push_back({name + ".onnx", detector_graph(det, name)});
+  };
+  b.detectors.clear();
+  add_detector(1);
   Mat<float> ft(arch.frame_size(), background_samples), fp(arch.frame_size(), background_samples);
   for (Eigen::Index i = 0; i < ft.size(); ++i) {
     ft.data()[i] = static_cast<float>(rng.uniform());
@@ -453,6 +497,7 @@ Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
     b.agents[k].background_file = background_file_name(b.agents[k].index);
     b.agents[k].background = uniform_background(p.features.cast<double>());
   }
+  for (int k = 2; per_agent_detectors && k <= agents; ++k) add_detector(k);
   b.action_scaling = {4000.0, 13258.0};
   b.training.command = "random initialisation (make_random_bundle), seed " + std::to_string(seed);
   b.training.seed = seed;

@@ -1,10 +1,11 @@
 #pragma once
 // The model bundle: the contract between the trainer and the code generator
 // (docs/model-bundle.md). A folder with manifest.json, one ONNX file per
-// flight network, the detector's ONNX file and one DeepSHAP background per
-// agent (format 2; a format-1 bundle's single background is read as every
-// agent's, with a warning: docs/model-bundle.md). read_bundle refuses anything corrupt, truncated,
-// with a wrong hash, a wrong shape or an unsupported operator, with an InputError naming the file.
+// flight network, the detectors' ONNX files (one shared, or one per agent:
+// format 4) and one DeepSHAP background per agent (format 2; a format-1 bundle's single background
+// is read as every agent's, with a warning: docs/model-bundle.md). read_bundle refuses anything
+// corrupt, truncated, with a wrong hash, a wrong shape or an unsupported operator, with an
+// InputError naming the file.
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -18,7 +19,7 @@
 
 namespace jezero::nn {
 
-inline constexpr int kBundleFormatVersion = 3;
+inline constexpr int kBundleFormatVersion = 4;
 // Largest frame gap an agent may have (sim::kMaxFrameGapSteps is the same).
 inline constexpr int kMaxFrameGapSteps = 50;
 // Oldest format read_bundle accepts (1: one background for all agents).
@@ -60,13 +61,25 @@ struct TrainingRecord {
   std::map<std::string, double> evaluation;  // e.g. "success_rate"
 };
 
+// One LSTM attack detector over the 3 x F SHAP matrix.
+struct DetectorModel {
+  std::string file = "detector.onnx";  // relative to the bundle folder
+  Graph graph;
+};
+
 struct Bundle {
   int format_version = kBundleFormatVersion;  // as read; write_bundle always writes the current
   ArchSpec arch;
   std::vector<AgentModel> agents;
-  std::string detector_file = "detector.onnx";
-  Graph detector;
+  // One detector for every agent (size 1), or detector k for agent k (size
+  // agents.size(), format 4): each agent's SHAP values mean what its own
+  // features mean, so a detector per agent can learn its signatures apart
+  // (docs/attacks-and-detector.md measures both). Formats 1-3 hold one.
+  std::vector<DetectorModel> detectors = std::vector<DetectorModel>(1);
   double detector_threshold = 0.5;  // P(attack) above which an attack is declared
+  // The detector that watches agent `index` (1-based).
+  const DetectorModel& detector_of(int index) const;
+  bool detector_per_agent() const { return detectors.size() > 1; }
   ActionScaling action_scaling;
   TrainingRecord training;
   std::string scenario_sha256;                     // of the scenario file used for training
@@ -81,10 +94,11 @@ Bundle read_bundle(const std::filesystem::path& dir);
 // A bundle with randomly initialised networks (deterministic in seed): the
 // code generator can start before training exists and tests use tiny ones.
 // Agent k's background is the features of agent k on random frames; its
-// frame gap is frame_gap_steps[k-1] (1 where the list ends).
+// frame gap is frame_gap_steps[k-1] (1 where the list ends). With
+// per_agent_detectors, each agent gets its own detector (detectorK.onnx).
 Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents = 3,
-                          int background_samples = 64,
-                          const std::vector<int>& frame_gap_steps = {});
+                          int background_samples = 64, const std::vector<int>& frame_gap_steps = {},
+                          bool per_agent_detectors = false);
 
 // The default altitude bands of agents 1..3 (scenario [episode]): above
 // agent1_above_m, between, below agent3_below_m.

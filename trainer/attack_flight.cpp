@@ -21,14 +21,34 @@ BundleAgents BundleAgents::load(const std::filesystem::path& dir, const sim::Sce
   return a;
 }
 
-DetectorMonitor::DetectorMonitor(const nn::Detector<float>& detector, double threshold)
-    : detector_(detector), threshold_(threshold) {}
+namespace {
 
-double DetectorMonitor::p_attack(const nn::Mat<float>& shap) {
+std::vector<nn::Detector<float>> detectors_of(const nn::Bundle& b) {
+  std::vector<nn::Detector<float>> out;
+  for (const nn::DetectorModel& d : b.detectors)
+    out.push_back(nn::detector_from_graph(d.graph, b.arch, d.file));
+  return out;
+}
+
+}  // namespace
+
+DetectorMonitor::DetectorMonitor(const nn::Bundle& b)
+    : DetectorMonitor(detectors_of(b), b.detector_threshold) {}
+
+DetectorMonitor::DetectorMonitor(std::vector<nn::Detector<float>> detectors, double threshold)
+    : detectors_(std::move(detectors)), threshold_(threshold) {
+  if (detectors_.empty()) throw std::invalid_argument("DetectorMonitor: no detector");
+}
+
+double DetectorMonitor::p_attack(int agent, const nn::Mat<float>& shap) {
+  if (detectors_.size() > 1 && (agent < 1 || agent > static_cast<int>(detectors_.size())))
+    throw std::out_of_range("DetectorMonitor: no detector for agent " + std::to_string(agent));
+  nn::Detector<float>& d =
+      detectors_.size() == 1 ? detectors_.front() : detectors_[static_cast<std::size_t>(agent - 1)];
   column_.resize(shap.size(), 1);
   for (Eigen::Index a = 0; a < shap.rows(); ++a)
     for (Eigen::Index f = 0; f < shap.cols(); ++f) column_(a * shap.cols() + f) = shap(a, f);
-  return static_cast<double>(detector_.forward(column_, pass_)(0, 0));
+  return static_cast<double>(d.forward(column_, pass_)(0, 0));
 }
 
 LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& agents,
@@ -51,7 +71,7 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
     const auto& f = policy.last_features();
     if (o.monitor != nullptr && (!o.monitor_only_in_window || fr.attacked)) {
       fr.p_attack = o.monitor->p_attack(
-          agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(f.data()));
+          fr.agent, agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(f.data()));
       fr.alarm = fr.p_attack > o.monitor->threshold();
     }
     const bool suspect = std::isnan(o.recovery_threshold)

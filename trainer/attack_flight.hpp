@@ -35,16 +35,19 @@ struct BundleAgents {
   static BundleAgents load(const std::filesystem::path& dir, const sim::Scenario& sc);
 };
 
-// SHAP matrix -> detector -> P(attack), batch 1.
+// SHAP matrix -> the agent's detector -> P(attack), batch 1.
 class DetectorMonitor {
  public:
-  DetectorMonitor(const nn::Detector<float>& detector, double threshold);
-  // shap: A x F (row a = action a).
-  double p_attack(const nn::Mat<float>& shap);
+  // The bundle's detectors: one for every agent, or agent k's own.
+  explicit DetectorMonitor(const nn::Bundle& b);
+  // detectors[k - 1] watches agent k; a single one watches every agent.
+  DetectorMonitor(std::vector<nn::Detector<float>> detectors, double threshold);
+  // shap: A x F (row a = action a) of agent `agent` (1-based).
+  double p_attack(int agent, const nn::Mat<float>& shap);
   double threshold() const { return threshold_; }
 
  private:
-  nn::Detector<float> detector_;
+  std::vector<nn::Detector<float>> detectors_;
   double threshold_;
   nn::Detector<float>::Pass pass_;
   nn::Mat<float> column_;

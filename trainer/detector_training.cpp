@@ -242,10 +242,35 @@ BinaryMetrics binary_metrics(const std::vector<float>& p, const std::vector<floa
   return m;
 }
 
-void export_detector(const std::filesystem::path& bundle_dir, const nn::Detector<float>& net,
-                     const std::map<std::string, double>& figures) {
+DetectorExport detector_export_from(const std::string& name) {
+  if (name == "auto") return DetectorExport::kAuto;
+  if (name == "shared") return DetectorExport::kShared;
+  if (name == "per-agent") return DetectorExport::kPerAgent;
+  throw std::invalid_argument("detector export '" + name + "': expected auto, shared or per-agent");
+}
+
+const char* detector_export_name(DetectorExport e) {
+  switch (e) {
+    case DetectorExport::kShared:
+      return "shared";
+    case DetectorExport::kPerAgent:
+      return "per-agent";
+    default:
+      return "auto";
+  }
+}
+
+void export_detectors(const std::filesystem::path& bundle_dir,
+                      const std::vector<nn::Detector<float>>& nets,
+                      const std::map<std::string, double>& figures) {
   nn::Bundle b = nn::read_bundle(bundle_dir);
-  b.detector = nn::detector_graph(net, "detector");
+  if (nets.size() != 1 && nets.size() != b.agents.size())
+    throw std::invalid_argument("export_detectors: one detector, or one per agent");
+  b.detectors.clear();
+  for (std::size_t k = 0; k < nets.size(); ++k) {
+    const std::string name = nets.size() == 1 ? "detector" : "detector" + std::to_string(k + 1);
+    b.detectors.push_back({name + ".onnx", nn::detector_graph(nets[k], name)});
+  }
   for (const auto& [k, v] : figures) b.training.evaluation[k] = v;
   const std::filesystem::path dir = std::filesystem::absolute(bundle_dir).lexically_normal();
   const std::filesystem::path fresh = dir.string() + ".new", old = dir.string() + ".old";
@@ -326,7 +351,7 @@ nlohmann::json per_eps(const ShapDataset& d, const std::vector<std::size_t>& row
 
 nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::path& data_dir,
                                const std::filesystem::path& bundle_dir,
-                               const std::string& command_line) {
+                               const std::string& command_line, DetectorExport choose) {
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
   const nn::Bundle bundle = nn::read_bundle(bundle_dir);
   const DetectorTrainOptions o = DetectorTrainOptions::from(sc.detector);
@@ -363,6 +388,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   // One per agent, each with a third of the time; judged on the pooled frames.
   std::vector<float> pooled_val, y_val, pooled_test, y_test;
   nlohmann::json per_agent = nlohmann::json::object();
+  std::vector<nn::Detector<float>> per_agent_nets;
   DetectorTrainOptions oa = o;
   oa.max_minutes = o.max_minutes / static_cast<double>(bundle.agents.size());
   for (const nn::AgentModel& m : bundle.agents) {
@@ -375,10 +401,15 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
     const Trained t = train_one(d, s, DetectorInput::kShap, bundle.arch, oa);
     per_agent[fmt::format("agent{}", m.index)] = metrics(t, s);
     pooled_val.insert(pooled_val.end(), t.p_val.begin(), t.p_val.end());
-    pooled_test.insert(pooled_test.end(), t.p_test.begin(), t.p_test.end());
-    const auto yv = detector_labels(d, s.val), yt = detector_labels(d, s.test);
+    const auto yv = detector_labels(d, s.val);
     y_val.insert(y_val.end(), yv.begin(), yv.end());
-    y_test.insert(y_test.end(), yt.begin(), yt.end());
+    // The test figure is on clean and attacked frames, as the shared one's.
+    for (std::size_t j = 0; j < s.test.size(); ++j) {
+      if (d.benign[s.test[j]] != 0) continue;
+      pooled_test.push_back(t.p_test[j]);
+      y_test.push_back(d.attacked[s.test[j]] != 0 ? 1.0f : 0.0f);
+    }
+    per_agent_nets.push_back(t.fit.net);
   }
   per_agent["pooled_validation"] = binary_metrics(pooled_val, y_val, thr).to_json();
   per_agent["pooled_test"] = binary_metrics(pooled_test, y_test, thr).to_json();
@@ -389,32 +420,58 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   const Trained raw = train_one(d, all, DetectorInput::kRaw, bundle.arch, o);
   report["raw_features"] = metrics(raw, all);
 
-  // The choice, on validation accuracy (the test split stays unseen): the
-  // bundle holds one detector, so per-agent detectors would have to win
-  // clearly (by more than 0.5 points) to be worth a format change.
+  // The choice, on validation accuracy (the test split stays unseen): one
+  // per agent when they validate better. Their cost is flight ROM only
+  // (about 45 kB per detector on the shipped widths, against 1.2 MB per
+  // agent); each step still runs one LSTM.
   const double acc_shared = report["shared"]["validation"]["accuracy"].get<double>();
-  const double acc_agents = per_agent["pooled_validation"]["accuracy"].get<double>();
-  const bool agents_win = acc_agents > acc_shared + 0.005;
+  const bool complete = per_agent_nets.size() == bundle.agents.size();
+  const double acc_agents =
+      complete ? per_agent["pooled_validation"]["accuracy"].get<double>() : 0.0;
+  const bool agents_win = complete && acc_agents > acc_shared;
+  if (choose == DetectorExport::kPerAgent && !complete)
+    throw InputError((data_dir / "dataset.bin").string(), "agent",
+                     "per-agent detectors asked for, but an agent has too few frames to train one");
+  const bool export_agents =
+      choose == DetectorExport::kPerAgent || (choose == DetectorExport::kAuto && agents_win);
   report["choice"] = {
-      {"exported", "shared"},
+      {"asked", detector_export_name(choose)},
+      {"exported", export_agents ? "per_agent" : "shared"},
       {"validation_accuracy_shared", acc_shared},
       {"validation_accuracy_per_agent", acc_agents},
-      {"per_agent_better_by_more_than_0.5_points", agents_win},
-      {"why", agents_win ? "per-agent detectors validate better, but the bundle holds one "
-                           "detector (nn/bundle.hpp); exported the shared one"
-                         : "one detector for all agents validates as well as one per agent"}};
-
-  export_detector(bundle_dir, shared.fit.net,
-                  {{"detector_train_accuracy", report["shared"]["train"]["accuracy"]},
-                   {"detector_test_accuracy", report["shared"]["test"]["accuracy"]},
-                   {"detector_test_auroc", report["shared"]["test"]["auroc"]}});
+      {"per_agent_validates_better", agents_win},
+      {"why", choose != DetectorExport::kAuto
+                  ? std::string("asked for (--detectors ") + detector_export_name(choose) + ")"
+              : agents_win ? std::string("one detector per agent validates better")
+                           : std::string("one detector per agent does not validate better than "
+                                         "one for all agents")}};
+  const nlohmann::json& exported = export_agents ? per_agent : report["shared"];
+  const char* test_key = export_agents ? "pooled_test" : "test";
+  double train_acc = report["shared"]["train"]["accuracy"].get<double>();
+  if (export_agents) {
+    // The frame-weighted mean of the agents' training accuracies.
+    double sum = 0.0, n = 0.0;
+    for (const nn::AgentModel& m : bundle.agents) {
+      const nlohmann::json& t = per_agent[fmt::format("agent{}", m.index)]["train"];
+      sum += t["accuracy"].get<double>() * t["n"].get<double>();
+      n += t["n"].get<double>();
+    }
+    train_acc = sum / n;
+  }
+  export_detectors(bundle_dir, export_agents ? per_agent_nets : std::vector{shared.fit.net},
+                   {{"detector_train_accuracy", train_acc},
+                    {"detector_test_accuracy", exported[test_key]["accuracy"]},
+                    {"detector_test_auroc", exported[test_key]["auroc"]}});
   write_file_atomic(data_dir / "detector_report.json", report.dump(2) + "\n");
   spdlog::info(
-      "detector: test accuracy {:.2f}% (train {:.2f}%), AUROC {:.4f}; raw features {:.2f}%",
+      "detector: shared test accuracy {:.2f}% (train {:.2f}%), AUROC {:.4f}; per agent {:.2f}%; "
+      "raw features {:.2f}%; exported {}",
       100 * report["shared"]["test"]["accuracy"].get<double>(),
       100 * report["shared"]["train"]["accuracy"].get<double>(),
       report["shared"]["test"]["auroc"].get<double>(),
-      100 * report["raw_features"]["test"]["accuracy"].get<double>());
+      complete ? 100 * per_agent["pooled_test"]["accuracy"].get<double>() : 0.0,
+      100 * report["raw_features"]["test"]["accuracy"].get<double>(),
+      report["choice"]["exported"].get<std::string>());
   return report;
 }
 

@@ -70,17 +70,26 @@ struct BinaryMetrics {
 BinaryMetrics binary_metrics(const std::vector<float>& p, const std::vector<float>& y,
                              double threshold);
 
+// Which detectors the detector stage exports: the better on validation
+// (kAuto), or the one asked for.
+enum class DetectorExport { kAuto, kShared, kPerAgent };
+DetectorExport detector_export_from(const std::string& name);  // "auto", "shared", "per-agent"
+const char* detector_export_name(DetectorExport e);
+
 // The detector stage: reads dataset.bin from data_dir, trains the shared
 // detector, the per-agent detectors and the raw-feature baseline, writes
 // data_dir/detector_report.json, and rewrites the bundle with the chosen
-// detector (the folder swapped atomically). Returns the report.
+// detectors (the folder swapped atomically). Returns the report.
 nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::path& data_dir,
                                const std::filesystem::path& bundle_dir,
-                               const std::string& command_line);
+                               const std::string& command_line,
+                               DetectorExport choose = DetectorExport::kAuto);
 
-// Replaces the bundle's detector: writes the new bundle next to it and
-// swaps the folders, so a reader sees the old or the new bundle, whole.
-void export_detector(const std::filesystem::path& bundle_dir, const nn::Detector<float>& net,
-                     const std::map<std::string, double>& figures);
+// Replaces the bundle's detectors with `nets`: one for every agent, or
+// nets[k - 1] for agent k. Writes the new bundle next to it and swaps the
+// folders, so a reader sees the old or the new bundle, whole.
+void export_detectors(const std::filesystem::path& bundle_dir,
+                      const std::vector<nn::Detector<float>>& nets,
+                      const std::map<std::string, double>& figures);
 
 }  // namespace jezero::trainer

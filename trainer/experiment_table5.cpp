@@ -15,10 +15,37 @@
 
 namespace jezero::trainer {
 
+namespace {
+
+// P(attack) of each row by the detector that watches its frame's agent.
+std::vector<float> predict_rows(std::vector<nn::Detector<float>>& dets, const ShapDataset& d,
+                                const std::vector<std::size_t>& rows) {
+  std::vector<float> p(rows.size());
+  std::map<int, std::vector<std::size_t>> by_agent;  // positions in rows
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    by_agent[dets.size() == 1 ? 1 : d.agent[rows[k]]].push_back(k);
+  for (const auto& [agent, at] : by_agent) {
+    if (agent < 1 || agent > static_cast<int>(dets.size()))
+      throw InputError("dataset.bin", "agent",
+                       fmt::format("a frame of agent {}, the bundle has detectors for 1..{}", agent,
+                                   dets.size()));
+    std::vector<std::size_t> sel;
+    for (const std::size_t k : at) sel.push_back(rows[k]);
+    const std::vector<float> pa = predict(dets[static_cast<std::size_t>(agent - 1)],
+                                          detector_inputs(d, sel, DetectorInput::kShap));
+    for (std::size_t j = 0; j < at.size(); ++j) p[at[j]] = pa[j];
+  }
+  return p;
+}
+
+}  // namespace
+
 nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
                                  const std::filesystem::path& data_dir) {
   const nn::Bundle b = nn::read_bundle(bundle_dir);
-  nn::Detector<float> det = nn::detector_from_graph(b.detector, b.arch, b.detector_file);
+  std::vector<nn::Detector<float>> dets;
+  for (const nn::DetectorModel& m : b.detectors)
+    dets.push_back(nn::detector_from_graph(m.graph, b.arch, m.file));
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
   // The paper's figures are on clean and attacked frames; the extra
   // negatives a data set may add (--benign-samples, --after-attack-samples)
@@ -33,8 +60,8 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
     (d.split[i] == kSplitTest ? test : train).push_back(i);
   }
   const double thr = b.detector_threshold;
-  const std::vector<float> pt = predict(det, detector_inputs(d, train, DetectorInput::kShap));
-  const std::vector<float> pe = predict(det, detector_inputs(d, test, DetectorInput::kShap));
+  const std::vector<float> pt = predict_rows(dets, d, train);
+  const std::vector<float> pe = predict_rows(dets, d, test);
   const BinaryMetrics mt = binary_metrics(pt, detector_labels(d, train), thr);
   const BinaryMetrics me = binary_metrics(pe, detector_labels(d, test), thr);
 
@@ -51,7 +78,7 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
     ++a.second;
   }
   for (const auto& [kind, rows] : extra_test) {
-    const std::vector<float> pb = predict(det, detector_inputs(d, rows, DetectorInput::kShap));
+    const std::vector<float> pb = predict_rows(dets, d, rows);
     auto& e = by_eps[clean_kind_name(kind)];
     for (const float v : pb) e.first += v > thr ? 0 : 1;
     e.second = static_cast<int>(pb.size());
@@ -66,6 +93,7 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
                       {"bundle", bundle_dir.string()},
                       {"data", data_dir.string()},
                       {"threshold", thr},
+                      {"detectors", b.detector_per_agent() ? "per_agent" : "shared"},
                       {"paper", {{"train_accuracy", 0.9689}, {"test_accuracy", 0.9716}}},
                       {"ours",
                        {{"train_accuracy", mt.accuracy},
@@ -79,6 +107,7 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
     std::ifstream in(rep);
     const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
     if (j.is_discarded()) throw InputError(rep.string(), "", "not JSON");
+    r["shared_test"] = j.at("shared").at("test");
     r["per_agent_test"] = j.at("per_agent").at("pooled_test");
     r["raw_features_test"] = j.at("raw_features").at("test");
     r["choice"] = j.at("choice");
@@ -94,6 +123,9 @@ std::string table5_markdown(const nlohmann::json& r) {
   const auto& o = r["ours"];
   auto pct = [](double v) { return fmt::format("{:.2f} %", 100 * v); };
   std::string s = "## Table 5: detector accuracy on the SHAP data set\n\n";
+  const bool per_agent = r.value("detectors", "shared") == "per_agent";
+  s += per_agent ? "The bundle's detectors: one per agent, each on its agent's frames.\n\n"
+                 : "The bundle's detector: one for all agents.\n\n";
   s += "| | paper | ours |\n|---|---|---|\n";
   s += fmt::format("| training accuracy | 96.89 % | {} (n = {}) |\n",
                    pct(o["train_accuracy"].get<double>()), o["train"]["n"].get<int>());
@@ -106,7 +138,13 @@ std::string table5_markdown(const nlohmann::json& r) {
                    r["threshold"].get<double>(), pct(o["test"]["tpr"].get<double>()),
                    pct(o["test"]["fpr"].get<double>()));
   if (r.contains("raw_features_test")) {
-    s += fmt::format("| test accuracy, one detector per agent | - | {} |\n",
+    // Both kinds as trained on this data set (the bundle holds one of them).
+    if (r.contains("shared_test"))
+      s += fmt::format("| test accuracy, one detector for all agents{} | - | {} |\n",
+                       per_agent ? "" : " (the bundle's)",
+                       pct(r["shared_test"]["accuracy"].get<double>()));
+    s += fmt::format("| test accuracy, one detector per agent{} | - | {} |\n",
+                     per_agent ? " (the bundle's)" : "",
                      pct(r["per_agent_test"]["accuracy"].get<double>()));
     s += fmt::format("| test accuracy, raw 16 features (baseline) | - | {} (AUROC {:.4f}) |\n",
                      pct(r["raw_features_test"]["accuracy"].get<double>()),

@@ -72,8 +72,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   const sim::DetectorParams& dp = sc.detector;
   BundleAgents agents = BundleAgents::load(o.bundle_dir, sc);
   const nn::Bundle& b = agents.bundle;
-  DetectorMonitor monitor(nn::detector_from_graph(b.detector, b.arch, b.detector_file),
-                          b.detector_threshold);
+  DetectorMonitor monitor(b);
   sim::LandingEnv env(sc, std::move(terrain));
   VisionPolicy policy(agents.actors, sc.camera.image_px);
   // The recovery's guidance law is the trainer's labeller, the demonstrator
@@ -83,7 +82,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
       env, policy, guidance, o.navigation_flights, o.navigation_seed,
       std::max(1, dp.recovery_hold_steps), [&](int agent, const std::vector<float>& f) {
         return monitor.p_attack(
-            agents.explainers.at(static_cast<std::size_t>(agent - 1)).explain(f.data()));
+            agent, agents.explainers.at(static_cast<std::size_t>(agent - 1)).explain(f.data()));
       });
   NavigationFilter nav(sc, env.dynamics(), nav_model);
   const double recovery_threshold =

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <numeric>
+#include <set>
 #include <sstream>
 
 #include "common/atomic_file.hpp"
@@ -282,11 +283,13 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
                                  const ShapDatasetOptions& opt) {
   const sim::DetectorParams& p = sc.detector;
   BundleAgents agents = BundleAgents::load(opt.bundle_dir, sc);
-  // The data depend on the agents and their backgrounds, not on the detector
-  // (which train-detector replaces).
+  // The data depend on the agents and their backgrounds, not on the
+  // detectors (which train-detector replaces).
+  std::set<std::string> detector_files;
+  for (const nn::DetectorModel& d : agents.bundle.detectors) detector_files.insert(d.file);
   std::string bundle_sha;
   for (const auto& [file, sha] : agents.bundle.file_sha256)
-    if (file != agents.bundle.detector_file) bundle_sha += file + ":" + sha + " ";
+    if (!detector_files.count(file)) bundle_sha += file + ":" + sha + " ";
   bundle_sha = sha256_hex(bundle_sha);
   const std::string plan = plan_hash(sc, bundle_sha, opt.benign_samples, opt.after_attack_samples);
   const std::filesystem::path chunks = opt.out_dir / "chunks";

@@ -152,7 +152,7 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
   nn::Rng drng(sc.train.seed ^ 0xD37EC7ULL);
   nn::Detector<float> detector(arch);  // trained by the attack-detection stage (docs/training.md)
   detector.init(drng);
-  b.detector = nn::detector_graph(detector, "detector");
+  b.detectors = {{"detector.onnx", nn::detector_graph(detector, "detector")}};
   b.action_scaling = {sc.lander.thrust_xy_max_n, sc.lander.thrust_z_max_n};
   b.training.command = opt.command_line;
   b.training.seed = sc.train.seed;

@@ -114,7 +114,6 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
     : env_(sc, std::move(terrain)),
       lib_(lib),
       settings_(settings),
-      detector_(bundle.detector, bundle.detector_file),
       threshold_(bundle.detector_threshold),
       scaling_(bundle.action_scaling),
       frame_actor_(bundle.arch.image_px),
@@ -132,6 +131,7 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
   if (sc.camera.image_px != px)
     throw InputError("scenario", "camera.image_px",
                      fmt::format("the bundle expects {} px frames", px));
+  for (const nn::DetectorModel& d : bundle.detectors) detectors_.emplace_back(d.graph, d.file);
   for (const auto& a : bundle.agents) {
     actors_.push_back(nn::actor_from_graph(a.graph, bundle.arch, a.file));
     heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
@@ -152,7 +152,10 @@ ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vecto
   nn::Value<double> s{{3, 1, F}, std::vector<double>(static_cast<std::size_t>(3 * F))};
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < F; ++i) s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
-  const double p = detector_.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0];
+  nn::Runner<double>& det = detectors_.size() == 1
+                                ? detectors_.front()
+                                : detectors_.at(static_cast<std::size_t>(agent - 1));
+  const double p = det.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0];
   return {p, p > threshold_};
 }
 

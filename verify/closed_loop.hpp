@@ -89,9 +89,9 @@ class ClosedLoop {
   const FlightLibrary& lib_;
   LoopSettings settings_;
   std::vector<nn::Actor<float>> actors_;
-  std::vector<nn::Mlp<double>> heads_;  // agent k's actor head for DeepSHAP
-  nn::Runner<double> detector_;
-  std::vector<nn::Background> backgrounds_;  // agent k's DeepSHAP background
+  std::vector<nn::Mlp<double>> heads_;         // agent k's actor head for DeepSHAP
+  std::vector<nn::Runner<double>> detectors_;  // one, or agent k's at k - 1
+  std::vector<nn::Background> backgrounds_;    // agent k's DeepSHAP background
   double threshold_;
   nn::ActionScaling scaling_;
   trainer::FrameActor frame_actor_;

@@ -132,11 +132,36 @@ TEST(BitExact, Detector) {
              : kind == 1 ? static_cast<std::int16_t>(i % 3 ? 32767 : -32768)
              : kind == 2 ? static_cast<std::int16_t>(static_cast<int>(r.next() % 201) - 100)
                          : static_cast<std::int16_t>((n & 1) ? 32767 : -32768);
-    bool attack_ref = false;
-    const std::int16_t p_ref = ref::detector(q, s, &attack_ref);
-    ASSERT_EQ(gen::detector_step(s), p_ref) << "input " << n << "\nshap " << dump(s, N);
-    ASSERT_EQ(p_ref > gen::kAttackThresholdQ15, attack_ref);
+    for (int agent = 1; agent <= gen::kAgents; ++agent) {
+      bool attack_ref = false;
+      const std::int16_t p_ref = ref::detector(q, agent, s, &attack_ref);
+      ASSERT_EQ(gen::detector_step(agent, s), p_ref)
+          << "agent " << agent << " input " << n << "\nshap " << dump(s, N);
+      ASSERT_EQ(p_ref > gen::kAttackThresholdQ15, attack_ref);
+    }
   }
+  bool attack = true;
+  EXPECT_EQ(ref::detector(q, 0, s, &attack), 0);
+  EXPECT_FALSE(attack);
+  EXPECT_EQ(gen::detector_step(0, s), 0);
+  EXPECT_EQ(gen::detector_step(gen::kAgents + 1, s), 0);
+}
+
+// The fixture's detectors are one per agent: each agent's decision is its
+// own detector's, and they differ.
+TEST(BitExact, EachAgentHasItsOwnDetector) {
+  const QFlight& q = testing::tiny().quantised.q;
+  ASSERT_EQ(q.detectors.size(), q.agents.size());
+  Rng r{4242};
+  constexpr int N = gen::kActions * gen::kFeatures;
+  std::int16_t s[N];
+  int differ = 0;
+  for (int n = 0; n < 32; ++n) {
+    for (int i = 0; i < N; ++i)
+      s[i] = static_cast<std::int16_t>(static_cast<int>(r.next() % 4001) - 2000);
+    differ += gen::detector_step(1, s) != gen::detector_step(2, s) ? 1 : 0;
+  }
+  EXPECT_GT(differ, 16);
 }
 
 TEST(BitExact, MonitorStepAndAgentSwitch) {
@@ -154,7 +179,7 @@ TEST(BitExact, MonitorStepAndAgentSwitch) {
   ASSERT_EQ(gen::monitor_step(2, x, shap, &p, &attack), 0);
   ref::shap(q, q.agents[1], x, ref_shap);
   bool ref_attack = false;
-  EXPECT_EQ(p, ref::detector(q, ref_shap, &ref_attack));
+  EXPECT_EQ(p, ref::detector(q, 2, ref_shap, &ref_attack));
   EXPECT_EQ(attack, ref_attack);
   EXPECT_EQ(gen::monitor_step(4, x, shap, &p, &attack), gen::kErrBadAgent);
   EXPECT_EQ(shap[0], 0);

@@ -42,8 +42,8 @@ TEST(FloatModel, ShapMatchesNnDeepShapAndDetectorMatchesRunner) {
   const nn::Bundle b = nn::read_bundle(kTiny);
   const FAgent fa = float_agent(b, 1);
   const nn::Mlp<double> head = nn::actor_head_from_graph(b.agents[1].graph, b.agents[1].file);
-  const FDetector fd = float_detector(b);
-  const nn::Runner<double> det(b.detector, b.detector_file);
+  const FDetector fd = float_detector(b, 0);
+  const nn::Runner<double> det(b.detectors[0].graph, b.detectors[0].file);
   for (int j = 0; j < 3; ++j) {
     std::vector<double> x(16);
     nn::Vec<double> xv(16);

@@ -37,7 +37,8 @@ int main() {
     for (int i = 0; i < g::kActions * g::kFeatures; ++i)
       shap[i] = static_cast<int16_t>(trial % 2 == 0 ? (i & 1 ? 32767 : -32768)
                                                     : static_cast<int>(next() & 0xFFFFu) - 32768);
-    checksum += g::detector_step(shap);
+    checksum += g::detector_step(1 + trial % g::kAgents, shap);
+    checksum += g::detector_step(0, shap);  // no such agent: 0
     if (g::monitor_step(1 + trial % 3, features, shap, &p, &attack) != 0) return 1;
   }
   int16_t p = 0;

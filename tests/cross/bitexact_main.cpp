@@ -241,7 +241,8 @@ bool detector(Fnv& out) {
   Section sec{"detector_step"};
   for (int n = 0; n < kDetectorInputs; ++n) {
     const std::int16_t* s = vec::kDetectorIn + n * kShapN;
-    const std::int16_t p = gen::detector_step(s);
+    // Every agent's detector (one shared, or each its own) sees every kind.
+    const std::int16_t p = gen::detector_step(1 + n % gen::kAgents, s);
     out.i16(p);
     ++sec.checked;
     const bool attack = p > gen::kAttackThresholdQ15;
@@ -250,6 +251,8 @@ bool detector(Fnv& out) {
       Text()
           .s("detector_step mismatch: input ")
           .d(n)
+          .s(" agent ")
+          .d(1 + n % gen::kAgents)
           .s(" (kind ")
           .d(n % 4)
           .s(") shap ")

@@ -69,7 +69,7 @@ void networks(const cg::QFlight& q, Vectors& v, Fnv& out) {
       // The monitor on the GNC task's agent and features, as the executive chains them.
       cg::ref::shap(q, q.agents[static_cast<std::size_t>(agent - 1)], f.data(), s.data());
       bool attack = false;
-      const std::int16_t p = cg::ref::detector(q, s.data(), &attack);
+      const std::int16_t p = cg::ref::detector(q, agent, s.data(), &attack);
       v.monitor.push_back(0);
       v.monitor.insert(v.monitor.end(), s.begin(), s.end());
       v.monitor.push_back(p);
@@ -119,7 +119,9 @@ void networks(const cg::QFlight& q, Vectors& v, Fnv& out) {
                                                    : i16((n & 1) != 0 ? 32767 : -32768);
     }
     bool attack = false;
-    const std::int16_t p = cg::ref::detector(q, s.data(), &attack);
+    // As bitexact_main.cpp: input n goes to agent 1 + n % agents.
+    const int agent = 1 + n % static_cast<int>(q.agents.size());
+    const std::int16_t p = cg::ref::detector(q, agent, s.data(), &attack);
     v.det_in.insert(v.det_in.end(), s.begin(), s.end());
     v.det_out.push_back(p);
     v.det_out.push_back(i16(attack ? 1 : 0));

@@ -41,6 +41,16 @@ class BundleTest : public ::testing::Test {
     std::ofstream(dir_ / name, std::ios::binary | std::ios::trunc) << bytes;
   }
   json manifest() { return json::parse(read(kManifestFile)); }
+  // Formats 1-3 name their one detector as detector.file.
+  static json with_format(json m, int version) {
+    m["format_version"] = version;
+    if (version < 4) {
+      m["detector"]["file"] = m["detector"]["files"][0];
+      m["detector"].erase("files");
+      m["detector"].erase("per_agent");
+    }
+    return m;
+  }
   void set_manifest(const json& m) { write(kManifestFile, m.dump(2)); }
   // Replaces a file and records its new hash, so only the content is wrong.
   void replace_hashed(const std::string& name, const std::string& bytes) {
@@ -76,7 +86,10 @@ TEST_F(BundleTest, RoundTrip) {
   EXPECT_EQ(b.action_scaling.thrust_z_max_n, 13258.0);
   EXPECT_EQ(b.training.seed, 5u);
   EXPECT_EQ(b.file_sha256, bundle_.file_sha256);
-  EXPECT_EQ(b.format_version, 3);
+  EXPECT_EQ(b.format_version, 4);
+  ASSERT_EQ(b.detectors.size(), 1u);
+  EXPECT_FALSE(b.detector_per_agent());
+  EXPECT_EQ(&b.detector_of(3), &b.detectors[0]);  // the one detector watches every agent
   EXPECT_EQ(b.agents[0].frame_gap_steps, 7);
   EXPECT_EQ(b.agents[1].frame_gap_steps, 1);
   EXPECT_EQ(b.agents[2].frame_gap_steps, 1);  // past the list: 1
@@ -91,6 +104,47 @@ TEST_F(BundleTest, RoundTrip) {
     for (const auto& [name, t] : bundle_.agents[k].graph.initializers)
       EXPECT_EQ(b.agents[k].graph.initializers.at(name).data, t.data) << name;
   EXPECT_EQ(b.file_sha256.at("agent1.onnx"), sha256_file_hex(dir_ / "agent1.onnx"));
+}
+
+TEST_F(BundleTest, FormatThreeReadsItsOneDetector) {
+  set_manifest(with_format(manifest(), 3));
+  const Bundle b = read_bundle(dir_);
+  EXPECT_EQ(b.format_version, 3);
+  ASSERT_EQ(b.detectors.size(), 1u);
+  EXPECT_EQ(b.detectors[0].file, "detector.onnx");
+  EXPECT_EQ(b.detectors[0].graph.initializers.at("detector.lstm.W").data,
+            bundle_.detectors[0].graph.initializers.at("detector.lstm.W").data);
+}
+
+TEST_F(BundleTest, OneDetectorPerAgentRoundTrips) {
+  Bundle per = make_random_bundle(test::tiny_arch(), 5, 3, 8, {7, 1}, true);
+  const fs::path dir = dir_ / "per_agent";
+  write_bundle(dir, per);
+  const Bundle b = read_bundle(dir);
+  ASSERT_TRUE(b.detector_per_agent());
+  ASSERT_EQ(b.detectors.size(), 3u);
+  EXPECT_EQ(b.file_sha256.size(), 9u);  // 3 agents + 3 backgrounds + 3 detectors
+  for (int k = 1; k <= 3; ++k) {
+    EXPECT_EQ(b.detector_of(k).file, "detector" + std::to_string(k) + ".onnx");
+    EXPECT_EQ(b.detector_of(k).graph.initializers.at("detector.lstm.W").data,
+              per.detectors[static_cast<std::size_t>(k - 1)]
+                  .graph.initializers.at("detector.lstm.W")
+                  .data);
+  }
+  EXPECT_NE(b.detectors[0].graph.initializers.at("detector.lstm.W").data,
+            b.detectors[1].graph.initializers.at("detector.lstm.W").data);
+  // The same seed draws the same agents and backgrounds as with one detector.
+  EXPECT_EQ(b.agents[2].background.features, bundle_.agents[2].background.features);
+  EXPECT_EQ(b.file_sha256.at("agent2.onnx"), bundle_.file_sha256.at("agent2.onnx"));
+}
+
+TEST_F(BundleTest, DetectorCountMustBeOneOrOnePerAgent) {
+  json m = manifest();
+  m["detector"]["files"] = {"detector.onnx", "detector.onnx"};
+  set_manifest(m);
+  const std::string e = error();
+  EXPECT_NE(e.find("detector.files"), std::string::npos) << e;
+  EXPECT_NE(e.find("1 file name"), std::string::npos) << e;
 }
 
 TEST_F(BundleTest, WeightedSummaryBackgroundRoundTrips) {
@@ -120,8 +174,7 @@ TEST_F(BundleTest, EachAgentHasItsOwnBackground) {
 
 TEST_F(BundleTest, FormatOneReadsTheSharedBackgroundForEveryAgent) {
   // A format-1 bundle: one top-level background.json (agent 1's features).
-  json m = manifest();
-  m["format_version"] = 1;
+  json m = with_format(manifest(), 1);
   const std::string shared = read("background1.json");
   for (int k = 0; k < 3; ++k) {
     m["agents"][k].erase("shap_background");
@@ -167,7 +220,7 @@ TEST_F(BundleTest, FrameGapIsRequiredAndBoundedFromFormatThree) {
   set_manifest(m);
   e = error();
   EXPECT_NE(e.find("agents[0].frame_gap_steps"), std::string::npos) << e;
-  m["format_version"] = 2;  // older bundles pair adjacent frames
+  m = with_format(m, 2);  // older bundles pair adjacent frames
   set_manifest(m);
   EXPECT_EQ(read_bundle(dir_).agents[0].frame_gap_steps, 1);
 }
@@ -289,7 +342,7 @@ TEST_F(BundleTest, InternallyInconsistentShape) {
 }
 
 TEST_F(BundleTest, UnsupportedOperator) {
-  Graph g = bundle_.detector;
+  Graph g = bundle_.detectors[0].graph;
   for (auto& n : g.nodes)
     if (n.op == "Sigmoid") n.op = "Softmax";
   replace_hashed("detector.onnx", to_onnx_bytes(g));

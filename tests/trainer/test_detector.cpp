@@ -12,6 +12,7 @@
 #include "nn/bundle.hpp"
 #include "nn/deepshap.hpp"
 #include "nn/export.hpp"
+#include "trainer/attack_flight.hpp"
 #include "trainer/detector_training.hpp"
 #include "trainer/shap_dataset.hpp"
 #include "trainer/shap_explainer.hpp"
@@ -189,14 +190,85 @@ TEST(DetectorExport, ReplacesTheBundlesDetectorWhole) {
   nn::Detector<float> det(arch);
   Rng rng(99);
   det.init(rng);
-  export_detector(dir, det, {{"detector_test_accuracy", 0.5}});
+  export_detectors(dir, {det}, {{"detector_test_accuracy", 0.5}});
   const nn::Bundle r = nn::read_bundle(dir);
-  nn::Detector<float> back = nn::detector_from_graph(r.detector, r.arch, r.detector_file);
+  ASSERT_EQ(r.detectors.size(), 1u);
+  nn::Detector<float> back =
+      nn::detector_from_graph(r.detectors[0].graph, r.arch, r.detectors[0].file);
   EXPECT_EQ(back.lstm.W, det.lstm.W);
   EXPECT_EQ(back.head.layers.back().W, det.head.layers.back().W);
   EXPECT_DOUBLE_EQ(r.training.evaluation.at("detector_test_accuracy"), 0.5);
   EXPECT_FALSE(std::filesystem::exists(dir.string() + ".new"));
   EXPECT_FALSE(std::filesystem::exists(dir.string() + ".old"));
+}
+
+// The in-loop monitor asks the agent's own detector, or the one shared.
+TEST(DetectorMonitor, AsksTheDetectorOfTheFlyingAgent) {
+  nn::ArchSpec arch;
+  arch.image_px = 6;
+  arch.conv_channels = {1, 1, 1};
+  arch.extractor_dense = {4, 4, 4};
+  arch.actor_hidden = {4, 4, 4};
+  arch.critic_hidden = {4, 4};
+  arch.detector_lstm = 3;
+  arch.detector_dense = 2;
+  const nn::Bundle per = nn::make_random_bundle(arch, 7, 3, 8, {}, true);
+  const nn::Bundle one = nn::make_random_bundle(arch, 7, 3, 8, {}, false);
+  DetectorMonitor m_per(per), m_one(one);
+  nn::Mat<float> shap(3, 4), column(12, 1);
+  for (Eigen::Index i = 0; i < shap.size(); ++i)
+    shap.data()[i] = 0.05f * static_cast<float>(i) - 0.2f;
+  for (Eigen::Index a = 0; a < 3; ++a)
+    for (Eigen::Index f = 0; f < 4; ++f) column(a * 4 + f) = shap(a, f);
+  std::vector<double> p;
+  for (int k = 1; k <= 3; ++k) {
+    const nn::DetectorModel& d = per.detector_of(k);
+    nn::Detector<float> det = nn::detector_from_graph(d.graph, arch, d.file);
+    nn::Detector<float>::Pass pass;
+    const double want = det.forward(column, pass)(0, 0);
+    EXPECT_DOUBLE_EQ(m_per.p_attack(k, shap), want) << "agent " << k;
+    p.push_back(want);
+    EXPECT_DOUBLE_EQ(m_one.p_attack(k, shap), m_one.p_attack(1, shap));
+  }
+  EXPECT_NE(p[0], p[1]);
+  EXPECT_THROW(m_per.p_attack(4, shap), std::out_of_range);
+}
+
+TEST(DetectorExport, OnePerAgentAndBackToOneForAll) {
+  nn::ArchSpec arch;
+  arch.image_px = 6;
+  arch.conv_channels = {1, 1, 1};
+  arch.extractor_dense = {4, 4, 4};
+  arch.actor_hidden = {4, 4, 4};
+  arch.critic_hidden = {4, 4};
+  arch.detector_lstm = 3;
+  arch.detector_dense = 2;
+  const auto dir = temp_dir("export_agents") / "bundle";
+  nn::Bundle b = nn::make_random_bundle(arch, 7, 3, 8);
+  nn::write_bundle(dir, b);
+  std::vector<nn::Detector<float>> nets;
+  Rng rng(99);
+  for (int k = 0; k < 3; ++k) {
+    nets.emplace_back(arch);
+    nets.back().init(rng);
+  }
+  export_detectors(dir, nets, {});
+  nn::Bundle r = nn::read_bundle(dir);
+  ASSERT_TRUE(r.detector_per_agent());
+  for (int k = 1; k <= 3; ++k) {
+    const nn::DetectorModel& d = r.detector_of(k);
+    EXPECT_EQ(d.file, "detector" + std::to_string(k) + ".onnx");
+    EXPECT_EQ(nn::detector_from_graph(d.graph, r.arch, d.file).lstm.W,
+              nets[static_cast<std::size_t>(k - 1)].lstm.W);
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "detector.onnx"));
+  // Back to one: the per-agent files go with the old folder.
+  export_detectors(dir, {nets[1]}, {});
+  r = nn::read_bundle(dir);
+  EXPECT_FALSE(r.detector_per_agent());
+  EXPECT_EQ(nn::detector_from_graph(r.detector_of(3).graph, r.arch, "x").lstm.W, nets[1].lstm.W);
+  EXPECT_FALSE(std::filesystem::exists(dir / "detector2.onnx"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "detector.onnx"));
 }
 
 }  // namespace

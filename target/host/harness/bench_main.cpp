@@ -85,7 +85,7 @@ int main(int argc, char** argv) try {
           time_call(shap[k], [&] { sink = sink + gen::shap_step(k, &features[i * F], s); });
   for (int r = 0; r < repeat; ++r)
     for (std::size_t i = 0; i < n; ++i)
-      time_call(det, [&] { sink = sink + gen::detector_step(&shap_values[i * S]); });
+      time_call(det, [&] { sink = sink + gen::detector_step(agent[i], &shap_values[i * S]); });
   nlohmann::json out;
   out["pinned"] = pin.ok;
   for (auto& [k, t] : gnc) out["gnc"][std::to_string(k)] = t.json();
