@@ -512,8 +512,8 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures]);\n\n"
       "}}  // namespace jezero::generated\n",
       q.px, q.px * q.px * q.channels, q.features, q.actions, q.agents.size(), nbg, gaps,
-      max_gap + 1, ff, q.shap_frac, q.detectors.front().threshold_q15, q.thrust_xy_max_n,
-      q.thrust_z_max_n, 2 * e.gnc.words + 4 * wide_words(q),
+      max_gap + 1, ff, q.shap_frac, q.attack_threshold_q15, q.thrust_xy_max_n, q.thrust_z_max_n,
+      2 * e.gnc.words + 4 * wide_words(q),
       2 * e.monitor.words + 4 * wide_words(q) + 8 * q.actions * q.features);
   return s;
 }

@@ -116,11 +116,10 @@ struct QDetector {
   bool acc64 = false;
   double acc_bound = 0.0;
   target::LstmPlan plan = target::LstmPlan::Int64;  // how the gates are summed (lstm_step)
-  std::vector<std::int16_t> w;         // [4H][F], gates i, o, f, c (emitted gate-minor)
-  std::vector<std::int16_t> r;         // [4H][H]
-  std::vector<std::int64_t> b;         // 4H at Q(acc frac)
-  std::vector<QLayer> head;            // dense ReLU, dense Sigmoid
-  std::int16_t threshold_q15 = 16384;  // attack when p_attack (Q15) > threshold
+  std::vector<std::int16_t> w;  // [4H][F], gates i, o, f, c (emitted gate-minor)
+  std::vector<std::int16_t> r;  // [4H][H]
+  std::vector<std::int64_t> b;  // 4H at Q(acc frac)
+  std::vector<QLayer> head;     // dense ReLU, dense Sigmoid
   std::vector<TensorInfo> tensors;
   int acc_frac() const { return x_frac + w_frac; }
   int shift() const { return acc_frac() - 12; }
@@ -135,6 +134,8 @@ struct QFlight {
   int shap_frac = 0;  // format of the SHAP values (and the detector input)
   TensorInfo shap_info;
   std::vector<QDetector> detectors;  // one for every agent, or one per agent
+  std::int16_t attack_threshold_q15 =
+      16384;  // attack when p_attack (Q15) > threshold, any detector
   const QDetector& detector_of(const QAgent& a) const {
     return detectors.at(static_cast<std::size_t>(a.detector));
   }

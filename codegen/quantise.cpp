@@ -340,7 +340,6 @@ namespace {
 // One detector's formats and proofs; its input is the SHAP format. The
 // calibration matrices set the dense layer's format.
 QDetector quantise_detector(const FDetector& fd, const std::string& name, int shap_frac,
-                            double threshold,
                             const std::vector<const std::vector<double>*>& calib_shap) {
   QDetector d;
   d.name = name;
@@ -397,7 +396,6 @@ QDetector quantise_detector(const FDetector& fd, const std::string& name, int sh
                    in1, fd.head[1].w, fd.head[1].b, range, nullptr);
   d.tensors.push_back(
       info(d.name + ".dense1", 1, 12, std::numeric_limits<double>::quiet_NaN(), interval));
-  d.threshold_q15 = q16(threshold, 15);
   return d;
 }
 
@@ -602,10 +600,10 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
   q.shap_info = info("shap", q.actions * q.features, q.shap_frac, shap_max,
                      std::numeric_limits<double>::quiet_NaN());
 
+  q.attack_threshold_q15 = q16(b.detector_threshold, 15);
   // Detectors: one for every agent, or agent k's own, each calibrated on
   // the SHAP matrices of the agents it watches.
-  const bool per_agent = b.detector_per_agent();
-  for (QAgent& a : q.agents) a.detector = per_agent ? a.index - 1 : 0;
+  for (QAgent& a : q.agents) a.detector = static_cast<int>(b.detector_index(a.index));
   for (std::size_t k = 0; k < b.detectors.size(); ++k) {
     std::vector<const std::vector<double>*> watched;
     for (std::size_t ai = 0; ai < q.agents.size(); ++ai)
@@ -613,8 +611,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
         for (const auto& phi : calib_shap[ai]) watched.push_back(&phi);
     out.detectors.push_back(float_detector(b, k));
     q.detectors.push_back(quantise_detector(
-        out.detectors.back(), per_agent ? "detector" + std::to_string(k + 1) : "detector",
-        q.shap_frac, b.detector_threshold, watched));
+        out.detectors.back(), nn::detector_name(k, b.detectors.size()), q.shap_frac, watched));
   }
 
   // Saturation on the calibration data, through the integer reference.

@@ -193,12 +193,16 @@ std::vector<AltitudeBand> default_bands(double agent1_above_m, double agent3_bel
   return b;
 }
 
-const DetectorModel& Bundle::detector_of(int index) const {
+std::size_t Bundle::detector_index(int index) const {
   if (detectors.empty()) throw std::logic_error("bundle without a detector");
-  if (detectors.size() == 1) return detectors.front();
+  if (detectors.size() == 1) return 0;
   if (index < 1 || index > static_cast<int>(detectors.size()))
-    throw std::out_of_range("detector_of: no agent " + std::to_string(index));
-  return detectors[static_cast<std::size_t>(index - 1)];
+    throw std::out_of_range("no detector for agent " + std::to_string(index));
+  return static_cast<std::size_t>(index - 1);
+}
+
+std::string detector_name(std::size_t k, std::size_t count) {
+  return count == 1 ? "detector" : "detector" + std::to_string(k + 1);
 }
 
 void write_bundle(const fs::path& dir, Bundle& b) {
@@ -478,14 +482,15 @@ Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
   }
   // Detector 1 draws where the single detector always drew, so a bundle
   // with per-agent detectors has the same agents and backgrounds.
-  const auto add_detector = [&](int k) {
+  const std::size_t count = per_agent_detectors ? static_cast<std::size_t>(agents) : 1;
+  const auto add_detector = [&](std::size_t k) {
     Detector<float> det(arch);
     det.init(rng);
-    const std::string name = per_agent_detectors ? "detector" + std::to_string(k) : "detector";
+    const std::string name = detector_name(k, count);
     b.detectors.push_back({name + ".onnx", detector_graph(det, name)});
   };
   b.detectors.clear();
-  add_detector(1);
+  add_detector(0);
   Mat<float> ft(arch.frame_size(), background_samples), fp(arch.frame_size(), background_samples);
   for (Eigen::Index i = 0; i < ft.size(); ++i) {
     ft.data()[i] = static_cast<float>(rng.uniform());
@@ -497,7 +502,7 @@ Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
     b.agents[k].background_file = background_file_name(b.agents[k].index);
     b.agents[k].background = uniform_background(p.features.cast<double>());
   }
-  for (int k = 2; per_agent_detectors && k <= agents; ++k) add_detector(k);
+  for (std::size_t k = 1; k < count; ++k) add_detector(k);
   b.action_scaling = {4000.0, 13258.0};
   b.training.command = "random initialisation (make_random_bundle), seed " + std::to_string(seed);
   b.training.seed = seed;

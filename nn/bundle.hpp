@@ -6,6 +6,7 @@
 // is read as every agent's, with a warning: docs/model-bundle.md). read_bundle refuses anything
 // corrupt, truncated, with a wrong hash, a wrong shape or an unsupported operator, with an
 // InputError naming the file.
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -77,8 +78,10 @@ struct Bundle {
   // (docs/attacks-and-detector.md measures both). Formats 1-3 hold one.
   std::vector<DetectorModel> detectors = std::vector<DetectorModel>(1);
   double detector_threshold = 0.5;  // P(attack) above which an attack is declared
-  // The detector that watches agent `index` (1-based).
-  const DetectorModel& detector_of(int index) const;
+  // Which of `detectors` watches agent `index` (1-based): 0 when one
+  // watches every agent, else index - 1 (std::out_of_range past the agents).
+  std::size_t detector_index(int index) const;
+  const DetectorModel& detector_of(int index) const { return detectors[detector_index(index)]; }
   bool detector_per_agent() const { return detectors.size() > 1; }
   ActionScaling action_scaling;
   TrainingRecord training;
@@ -90,6 +93,11 @@ struct Bundle {
 void write_bundle(const std::filesystem::path& dir, Bundle& b);
 // Full validation; every failure is an InputError naming the file.
 Bundle read_bundle(const std::filesystem::path& dir);
+
+// Detector k (0-based) of `count`: "detector" when one watches every agent,
+// else "detector1", "detector2", ...: the stem of its file, its graph name,
+// and the code generator's prefix of its symbols.
+std::string detector_name(std::size_t k, std::size_t count);
 
 // A bundle with randomly initialised networks (deterministic in seed): the
 // code generator can start before training exists and tests use tiny ones.

@@ -21,30 +21,22 @@ BundleAgents BundleAgents::load(const std::filesystem::path& dir, const sim::Sce
   return a;
 }
 
-namespace {
-
-std::vector<nn::Detector<float>> detectors_of(const nn::Bundle& b) {
+std::vector<nn::Detector<float>> bundle_detectors(const nn::Bundle& b) {
   std::vector<nn::Detector<float>> out;
   for (const nn::DetectorModel& d : b.detectors)
     out.push_back(nn::detector_from_graph(d.graph, b.arch, d.file));
   return out;
 }
 
-}  // namespace
-
 DetectorMonitor::DetectorMonitor(const nn::Bundle& b)
-    : DetectorMonitor(detectors_of(b), b.detector_threshold) {}
-
-DetectorMonitor::DetectorMonitor(std::vector<nn::Detector<float>> detectors, double threshold)
-    : detectors_(std::move(detectors)), threshold_(threshold) {
-  if (detectors_.empty()) throw std::invalid_argument("DetectorMonitor: no detector");
+    : detectors_(bundle_detectors(b)), threshold_(b.detector_threshold) {
+  for (const nn::AgentModel& a : b.agents) of_agent_.push_back(b.detector_index(a.index));
 }
 
 double DetectorMonitor::p_attack(int agent, const nn::Mat<float>& shap) {
-  if (detectors_.size() > 1 && (agent < 1 || agent > static_cast<int>(detectors_.size())))
-    throw std::out_of_range("DetectorMonitor: no detector for agent " + std::to_string(agent));
-  nn::Detector<float>& d =
-      detectors_.size() == 1 ? detectors_.front() : detectors_[static_cast<std::size_t>(agent - 1)];
+  if (agent < 1 || agent > static_cast<int>(of_agent_.size()))
+    throw std::out_of_range("DetectorMonitor: no agent " + std::to_string(agent));
+  nn::Detector<float>& d = detectors_[of_agent_[static_cast<std::size_t>(agent - 1)]];
   column_.resize(shap.size(), 1);
   for (Eigen::Index a = 0; a < shap.rows(); ++a)
     for (Eigen::Index f = 0; f < shap.cols(); ++f) column_(a * shap.cols() + f) = shap(a, f);

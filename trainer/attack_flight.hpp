@@ -35,19 +35,22 @@ struct BundleAgents {
   static BundleAgents load(const std::filesystem::path& dir, const sim::Scenario& sc);
 };
 
+// The bundle's detectors as networks, in b.detectors' order.
+std::vector<nn::Detector<float>> bundle_detectors(const nn::Bundle& b);
+
 // SHAP matrix -> the agent's detector -> P(attack), batch 1.
 class DetectorMonitor {
  public:
   // The bundle's detectors: one for every agent, or agent k's own.
   explicit DetectorMonitor(const nn::Bundle& b);
-  // detectors[k - 1] watches agent k; a single one watches every agent.
-  DetectorMonitor(std::vector<nn::Detector<float>> detectors, double threshold);
-  // shap: A x F (row a = action a) of agent `agent` (1-based).
+  // shap: A x F (row a = action a) of agent `agent` (1-based); an agent the
+  // bundle does not have is std::out_of_range.
   double p_attack(int agent, const nn::Mat<float>& shap);
   double threshold() const { return threshold_; }
 
  private:
   std::vector<nn::Detector<float>> detectors_;
+  std::vector<std::size_t> of_agent_;  // [k - 1]: the detector that watches agent k
   double threshold_;
   nn::Detector<float>::Pass pass_;
   nn::Mat<float> column_;

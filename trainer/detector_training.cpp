@@ -268,7 +268,7 @@ void export_detectors(const std::filesystem::path& bundle_dir,
     throw std::invalid_argument("export_detectors: one detector, or one per agent");
   b.detectors.clear();
   for (std::size_t k = 0; k < nets.size(); ++k) {
-    const std::string name = nets.size() == 1 ? "detector" : "detector" + std::to_string(k + 1);
+    const std::string name = nn::detector_name(k, nets.size());
     b.detectors.push_back({name + ".onnx", nn::detector_graph(nets[k], name)});
   }
   for (const auto& [k, v] : figures) b.training.evaluation[k] = v;

@@ -9,7 +9,7 @@
 
 #include "common/input_error.hpp"
 #include "nn/bundle.hpp"
-#include "nn/export.hpp"
+#include "trainer/attack_flight.hpp"
 #include "trainer/detector_training.hpp"
 #include "trainer/shap_dataset.hpp"
 
@@ -18,21 +18,22 @@ namespace jezero::trainer {
 namespace {
 
 // P(attack) of each row by the detector that watches its frame's agent.
-std::vector<float> predict_rows(std::vector<nn::Detector<float>>& dets, const ShapDataset& d,
-                                const std::vector<std::size_t>& rows) {
+std::vector<float> predict_rows(const nn::Bundle& b, std::vector<nn::Detector<float>>& dets,
+                                const ShapDataset& d, const std::vector<std::size_t>& rows) {
   std::vector<float> p(rows.size());
-  std::map<int, std::vector<std::size_t>> by_agent;  // positions in rows
-  for (std::size_t k = 0; k < rows.size(); ++k)
-    by_agent[dets.size() == 1 ? 1 : d.agent[rows[k]]].push_back(k);
-  for (const auto& [agent, at] : by_agent) {
-    if (agent < 1 || agent > static_cast<int>(dets.size()))
-      throw InputError("dataset.bin", "agent",
-                       fmt::format("a frame of agent {}, the bundle has detectors for 1..{}", agent,
-                                   dets.size()));
+  std::map<std::size_t, std::vector<std::size_t>> by_detector;  // positions in rows
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const int agent = d.agent[rows[k]];
+    if (agent < 1 || agent > static_cast<int>(b.agents.size()))
+      throw InputError(
+          "dataset.bin", "agent",
+          fmt::format("a frame of agent {}, the bundle has agents 1..{}", agent, b.agents.size()));
+    by_detector[b.detector_index(agent)].push_back(k);
+  }
+  for (const auto& [det, at] : by_detector) {
     std::vector<std::size_t> sel;
     for (const std::size_t k : at) sel.push_back(rows[k]);
-    const std::vector<float> pa = predict(dets[static_cast<std::size_t>(agent - 1)],
-                                          detector_inputs(d, sel, DetectorInput::kShap));
+    const std::vector<float> pa = predict(dets[det], detector_inputs(d, sel, DetectorInput::kShap));
     for (std::size_t j = 0; j < at.size(); ++j) p[at[j]] = pa[j];
   }
   return p;
@@ -43,9 +44,7 @@ std::vector<float> predict_rows(std::vector<nn::Detector<float>>& dets, const Sh
 nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
                                  const std::filesystem::path& data_dir) {
   const nn::Bundle b = nn::read_bundle(bundle_dir);
-  std::vector<nn::Detector<float>> dets;
-  for (const nn::DetectorModel& m : b.detectors)
-    dets.push_back(nn::detector_from_graph(m.graph, b.arch, m.file));
+  std::vector<nn::Detector<float>> dets = bundle_detectors(b);
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
   // The paper's figures are on clean and attacked frames; the extra
   // negatives a data set may add (--benign-samples, --after-attack-samples)
@@ -60,8 +59,8 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
     (d.split[i] == kSplitTest ? test : train).push_back(i);
   }
   const double thr = b.detector_threshold;
-  const std::vector<float> pt = predict_rows(dets, d, train);
-  const std::vector<float> pe = predict_rows(dets, d, test);
+  const std::vector<float> pt = predict_rows(b, dets, d, train);
+  const std::vector<float> pe = predict_rows(b, dets, d, test);
   const BinaryMetrics mt = binary_metrics(pt, detector_labels(d, train), thr);
   const BinaryMetrics me = binary_metrics(pe, detector_labels(d, test), thr);
 
@@ -78,7 +77,7 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
     ++a.second;
   }
   for (const auto& [kind, rows] : extra_test) {
-    const std::vector<float> pb = predict_rows(dets, d, rows);
+    const std::vector<float> pb = predict_rows(b, dets, d, rows);
     auto& e = by_eps[clean_kind_name(kind)];
     for (const float v : pb) e.first += v > thr ? 0 : 1;
     e.second = static_cast<int>(pb.size());

@@ -133,6 +133,7 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
                      fmt::format("the bundle expects {} px frames", px));
   for (const nn::DetectorModel& d : bundle.detectors) detectors_.emplace_back(d.graph, d.file);
   for (const auto& a : bundle.agents) {
+    detector_of_.push_back(bundle.detector_index(a.index));
     actors_.push_back(nn::actor_from_graph(a.graph, bundle.arch, a.file));
     heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
     backgrounds_.push_back(a.background);
@@ -152,9 +153,7 @@ ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vecto
   nn::Value<double> s{{3, 1, F}, std::vector<double>(static_cast<std::size_t>(3 * F))};
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < F; ++i) s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
-  nn::Runner<double>& det = detectors_.size() == 1
-                                ? detectors_.front()
-                                : detectors_.at(static_cast<std::size_t>(agent - 1));
+  nn::Runner<double>& det = detectors_[detector_of_.at(static_cast<std::size_t>(agent - 1))];
   const double p = det.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0];
   return {p, p > threshold_};
 }

@@ -90,8 +90,9 @@ class ClosedLoop {
   LoopSettings settings_;
   std::vector<nn::Actor<float>> actors_;
   std::vector<nn::Mlp<double>> heads_;         // agent k's actor head for DeepSHAP
-  std::vector<nn::Runner<double>> detectors_;  // one, or agent k's at k - 1
-  std::vector<nn::Background> backgrounds_;    // agent k's DeepSHAP background
+  std::vector<nn::Runner<double>> detectors_;  // [detector_of_[k - 1]] watches agent k
+  std::vector<std::size_t> detector_of_;
+  std::vector<nn::Background> backgrounds_;  // agent k's DeepSHAP background
   double threshold_;
   nn::ActionScaling scaling_;
   trainer::FrameActor frame_actor_;

@@ -175,7 +175,8 @@ TEST(DetectorTraining, LearnsASeparableSetAndFoldsTheStandardisation) {
   EXPECT_GT(m.auroc, 0.98);
 }
 
-TEST(DetectorExport, ReplacesTheBundlesDetectorWhole) {
+// Widths small enough that a random bundle is written in milliseconds.
+nn::ArchSpec bundle_arch() {
   nn::ArchSpec arch;
   arch.image_px = 6;
   arch.conv_channels = {1, 1, 1};
@@ -184,6 +185,11 @@ TEST(DetectorExport, ReplacesTheBundlesDetectorWhole) {
   arch.critic_hidden = {4, 4};
   arch.detector_lstm = 3;
   arch.detector_dense = 2;
+  return arch;
+}
+
+TEST(DetectorExport, ReplacesTheBundlesDetectorWhole) {
+  const nn::ArchSpec arch = bundle_arch();
   const auto dir = temp_dir("export") / "bundle";
   nn::Bundle b = nn::make_random_bundle(arch, 7, 3, 8);
   nn::write_bundle(dir, b);
@@ -204,14 +210,7 @@ TEST(DetectorExport, ReplacesTheBundlesDetectorWhole) {
 
 // The in-loop monitor asks the agent's own detector, or the one shared.
 TEST(DetectorMonitor, AsksTheDetectorOfTheFlyingAgent) {
-  nn::ArchSpec arch;
-  arch.image_px = 6;
-  arch.conv_channels = {1, 1, 1};
-  arch.extractor_dense = {4, 4, 4};
-  arch.actor_hidden = {4, 4, 4};
-  arch.critic_hidden = {4, 4};
-  arch.detector_lstm = 3;
-  arch.detector_dense = 2;
+  const nn::ArchSpec arch = bundle_arch();
   const nn::Bundle per = nn::make_random_bundle(arch, 7, 3, 8, {}, true);
   const nn::Bundle one = nn::make_random_bundle(arch, 7, 3, 8, {}, false);
   DetectorMonitor m_per(per), m_one(one);
@@ -235,14 +234,7 @@ TEST(DetectorMonitor, AsksTheDetectorOfTheFlyingAgent) {
 }
 
 TEST(DetectorExport, OnePerAgentAndBackToOneForAll) {
-  nn::ArchSpec arch;
-  arch.image_px = 6;
-  arch.conv_channels = {1, 1, 1};
-  arch.extractor_dense = {4, 4, 4};
-  arch.actor_hidden = {4, 4, 4};
-  arch.critic_hidden = {4, 4};
-  arch.detector_lstm = 3;
-  arch.detector_dense = 2;
+  const nn::ArchSpec arch = bundle_arch();
   const auto dir = temp_dir("export_agents") / "bundle";
   nn::Bundle b = nn::make_random_bundle(arch, 7, 3, 8);
   nn::write_bundle(dir, b);
