@@ -43,12 +43,11 @@ void run_fly(const FlyOptions& o, const std::string& command_line) {
   spdlog::info("scenario {} (sha256 {})", o.scenario, scenario.sha256.substr(0, 12));
   auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(scenario));
   sim::LandingEnv env(scenario, terrain);
-  // "labeller": the baseline as the trainer's demonstrator, with the
-  // per-band time constants of [train] label_time_constant_s.
+  // "labeller": the baseline as the trainer's demonstrator ([train]
+  // label_time_constant_s, label_touchdown_speed_mps).
   const sim::BaselineController baseline =
-      o.controller == "labeller"
-          ? sim::BaselineController(scenario, env.dynamics(), scenario.train.label_time_constant_s)
-          : sim::BaselineController(scenario, env.dynamics());
+      o.controller == "labeller" ? sim::BaselineController::labeller(scenario, env.dynamics())
+                                 : sim::BaselineController(scenario, env.dynamics());
   const sim::Policy policy = [&](const sim::LandingEnv& e) {
     return baseline.action(e.state(), e.v0_mps());
   };

@@ -22,6 +22,8 @@ void register_train(CLI::App& app) {
     std::string preset;
     double scale = 1.0;
     std::uint64_t eval_seed = 1000000;
+    std::string agents_from;
+    int retrain_from = 3;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd =
@@ -35,6 +37,14 @@ void register_train(CLI::App& app) {
       ->check(CLI::Range(1e-6, 100.0))
       ->capture_default_str();
   cmd->add_option("--eval-seed", o->eval_seed, "first evaluation seed")->capture_default_str();
+  auto* from = cmd->add_option("--agents-from", o->agents_from,
+                               "take the agents before --retrain-from from this bundle; they fly "
+                               "their selection flights to hand over to the first one trained");
+  cmd->add_option("--retrain-from", o->retrain_from,
+                  "first agent trained with --agents-from (2: agents 2 and 3; 3: agent 3 only)")
+      ->check(CLI::Range(2, 3))
+      ->needs(from)
+      ->capture_default_str();
   cmd->callback([o] {
     // Fresh pages cost ~13 us per 4 KiB on this VM (docs/networks.md): keep
     // freed memory in the process instead of returning it to the kernel.
@@ -48,9 +58,17 @@ void register_train(CLI::App& app) {
     t.preset = o->preset;
     t.budget_scale = o->scale;
     t.eval_seed = o->eval_seed;
-    t.command_line = "jezero train --scenario " + o->scenario + " --out " + o->out +
-                     (o->preset.empty() ? "" : " --preset " + o->preset) +
-                     (o->scale != 1.0 ? " --budget-scale " + std::to_string(o->scale) : "");
+    if (!o->agents_from.empty()) {
+      t.agents_from = o->agents_from;
+      t.retrain_from = o->retrain_from;
+    }
+    t.command_line =
+        "jezero train --scenario " + o->scenario + " --out " + o->out +
+        (o->preset.empty() ? "" : " --preset " + o->preset) +
+        (o->scale != 1.0 ? " --budget-scale " + std::to_string(o->scale) : "") +
+        (o->agents_from.empty() ? ""
+                                : " --agents-from " + o->agents_from + " --retrain-from " +
+                                      std::to_string(o->retrain_from));
     const auto summary = trainer::train(sc, terrain, t);
     spdlog::info("success rate {:.2f}% over {} episodes (baseline {:.2f}%)",
                  100 * summary["agents"]["success_rate"].get<double>(),

@@ -4,6 +4,7 @@
 // first-order velocity loop, compensating gravity and drag. It shows the scenario can be landed and
 // is what the learned, vision-only agents are compared with.
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "sim/dynamics.hpp"
@@ -15,10 +16,11 @@ class BaselineController {
  public:
   // Keeps references: both must outlive the controller.
   BaselineController(const Scenario& scenario, const Dynamics& dynamics);
-  // The same law with its velocity-loop time constant chosen per agent band
-  // (index agent - 1) by the altitude of the state.
-  BaselineController(const Scenario& scenario, const Dynamics& dynamics,
-                     const std::vector<double>& time_constant_per_band_s);
+  // The trainer's labeller (demonstrations, DAgger, the recovery's guidance):
+  // the same law with the velocity-loop time constant of [train]
+  // label_time_constant_s chosen per agent band by the altitude of the state,
+  // and a field that touches down at [train] label_touchdown_speed_mps.
+  static BaselineController labeller(const Scenario& scenario, const Dynamics& dynamics);
 
   // The thrust command (N) for state s of a descent that began at speed v0.
   Eigen::Vector3d thrust(const LanderState& s, double v0_mps) const;
@@ -26,9 +28,13 @@ class BaselineController {
   Eigen::Vector3d action(const LanderState& s, double v0_mps) const;
 
  private:
+  BaselineController(const Scenario& scenario, const Dynamics& dynamics,
+                     std::vector<double> time_constant_per_band_s, double touchdown_speed_mps);
+
   const Scenario& scenario_;
   const Dynamics& dynamics_;
   std::vector<double> time_constant_s_;  // per band
+  RewardParams field_;                   // the reward's field, or the labeller's
 };
 
 }  // namespace jezero::sim

@@ -319,7 +319,7 @@ void read_train(Section s, TrainParams& p) {
   p.estimator_batch = static_cast<int>(s.integer("estimator_batch", 1, 1 << 16));
   p.estimator_lr = s.number("estimator_lr", 1e-12, 1.0);
   p.estimator_validation_fraction = s.number("estimator_validation_fraction", 0.01, 0.5);
-  p.bc_updates = static_cast<int>(s.integer("bc_updates", 0, 100000000));
+  p.bc_updates = s.integers("bc_updates", 3, 3, 0, 100000000);
   p.dagger_rounds = s.integers("dagger_rounds", 3, 3, 0, 1000);
   p.dagger_episodes = s.integers("dagger_episodes", 3, 3, 1, 1000000);
   p.dagger_validation_episodes = s.integers("dagger_validation_episodes", 3, 3, 0, 1000000);
@@ -331,6 +331,7 @@ void read_train(Section s, TrainParams& p) {
   p.position_scale_m = s.numbers("position_scale_m", 3, 3, 1e-3, 1e6);
   p.velocity_scale_mps = s.numbers("velocity_scale_mps", 3, 3, 1e-3, 1e4);
   p.label_time_constant_s = s.numbers("label_time_constant_s", 3, 3, 1e-3, 1e3);
+  p.label_touchdown_speed_mps = s.number("label_touchdown_speed_mps", 1e-3, 100.0);
   p.eval_episodes = static_cast<int>(s.integer("eval_episodes", 1, 1000000));
   p.checkpoint_minutes = s.number("checkpoint_minutes", 0.01, 1e4);
   s.finish();

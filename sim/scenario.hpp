@@ -153,7 +153,7 @@ struct TrainParams {
   int estimator_batch{};
   double estimator_lr{};                   // Adam
   double estimator_validation_fraction{};  // held out to report the estimator's error
-  int bc_updates{};  // behaviour-cloning steps of the actor head before SAC (0: off)
+  std::vector<int> bc_updates;  // per agent: behaviour-cloning steps of the actor head (0: off)
   // DAgger (Ross et al. 2011): rounds of flying the vision agent, labelling
   // its own states with the baseline, retraining on everything seen so far.
   std::vector<int> dagger_rounds;    // per agent; 0: off
@@ -172,6 +172,11 @@ struct TrainParams {
   // (demonstrations, DAgger); a slower loop than the flying baseline's gives
   // labels a vision estimate can predict (docs/training.md)
   std::vector<double> label_time_constant_s;
+  // the labelling baseline's field below reward.field_switch_alt_m descends
+  // at no less than this (the reward's field: -v_offset_low_mps). The vision
+  // agents touch down faster than their labeller by its estimate's error, so
+  // a slower labelled touchdown keeps them under success_speed_mps
+  double label_touchdown_speed_mps{};
   int eval_episodes{};          // evaluation after training (seeds never trained on)
   double checkpoint_minutes{};  // wall time between checkpoints
 };

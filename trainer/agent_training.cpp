@@ -252,6 +252,35 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
 // returns its outcomes; the goal's count (`validation_goal`) ranks iterates.
 using ValidateIterate = std::function<std::map<std::string, int>(nn::Actor<float>&, int)>;
 
+// Agent 1 starts from the scenario's initial ranges, agent k > 1 from a
+// state agent k - 1 handed over (`pick` chooses which).
+void reset_to_start(sim::LandingEnv& env, const sim::TrainParams& tp, int k,
+                    const std::vector<HandOver>& start_states, std::uint64_t stream,
+                    std::uint64_t index, std::size_t pick) {
+  if (k == 1 || start_states.empty()) {
+    env.reset(training_seed(tp.seed, stream + static_cast<std::uint64_t>(k), index));
+  } else {
+    const HandOver& h = start_states[pick % start_states.size()];
+    env.reset_to(h.state, h.v0_mps);
+  }
+}
+
+// The selection's start states: the same `selection_episodes` for every
+// policy of agent k, trained or adopted.
+constexpr std::uint64_t kSelectionStream = 20;
+
+int selection_episodes(const AgentTrainingContext& ctx) {
+  return std::max(
+      1, static_cast<int>(ctx.scenario.train.demo_episodes * std::min(1.0, ctx.budget_scale * 4)));
+}
+
+void save_curve(const fs::path& path, const LearningCurve& curve) {
+  write_file_atomic(path, [&](std::ostream& o) {
+    ar::put_magic(o, "curve");
+    curve.save(o);
+  });
+}
+
 // What agent k's flights are judged by: a hand-over with the target in the
 // next agent's view, or (agent 3) a landing.
 const char* goal_name(int k) { return k < 3 ? "handed_over" : "landed"; }
@@ -297,8 +326,7 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
     data = demos;
     report["dagger"] = nlohmann::json::array();
   }
-  const sim::BaselineController expert(ctx.scenario, env.dynamics(),
-                                       ctx.scenario.train.label_time_constant_s);
+  const auto expert = sim::BaselineController::labeller(ctx.scenario, env.dynamics());
   const auto band = static_cast<std::size_t>(k - 1);
   const int episodes =
       std::max(1, static_cast<int>(tp.dagger_episodes[band] * std::min(1.0, ctx.budget_scale * 4)));
@@ -454,15 +482,8 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   FeatureEncoder enc(actor, px);
   Sac sac(actor, ctx.arch, kCriticStateDim, ctx.sac,
           tp.seed * 7919ULL + static_cast<std::uint64_t>(k));
-  // Agent 1 starts from the scenario's initial ranges, agent k > 1 from a
-  // state agent k - 1 handed over (`pick` chooses which).
   auto reset_at_start = [&](std::uint64_t stream, std::uint64_t index, std::size_t pick) {
-    if (k == 1 || start_states.empty()) {
-      env.reset(training_seed(tp.seed, stream + static_cast<std::uint64_t>(k), index));
-    } else {
-      const HandOver& h = start_states[pick % start_states.size()];
-      env.reset_to(h.state, h.v0_mps);
-    }
+    reset_to_start(env, tp, k, start_states, stream, index, pick);
   };
   std::int64_t step = 0, episodes = 0;
   LearningCurve curve;
@@ -482,7 +503,8 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     curve = LearningCurve::load(in);
     spdlog::info("agent {}: resuming SAC at step {} of {}", k, step, env_steps);
   } else {
-    const auto bc_updates = static_cast<int>(tp.bc_updates * std::min(1.0, ctx.budget_scale * 10));
+    const auto bc_updates = static_cast<int>(tp.bc_updates[static_cast<std::size_t>(k - 1)] *
+                                             std::min(1.0, ctx.budget_scale * 10));
     // The iterates are judged on start states DAgger never flies from:
     // agent 1 on seeds of their own stream, agent k > 1 on the odd half of
     // agent k - 1's hand-overs, while DAgger flies from the even half. On
@@ -631,10 +653,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   progress.finish(curve.summary(100));
   checkpoint();
   curve.write_csv(L.curve_csv(k));
-  write_file_atomic(L.curve(k), [&](std::ostream& o) {
-    ar::put_magic(o, "curve");
-    curve.save(o);
-  });
+  save_curve(L.curve(k), curve);
   res.report["sac"] = {{"env_steps", step},
                        {"episodes", episodes},
                        {"updates", sac.updates()},
@@ -650,13 +669,12 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   {
     nn::Actor<float> cloned(ctx.arch);
     load_actor(pre_sac_path, cloned);
-    const int n =
-        std::max(1, static_cast<int>(tp.demo_episodes * std::min(1.0, ctx.budget_scale * 4)));
+    const int n = selection_episodes(ctx);
     const auto reset = [&](int e) {
-      reset_at_start(20, static_cast<std::uint64_t>(e), static_cast<std::size_t>(e));
+      reset_at_start(kSelectionStream, static_cast<std::uint64_t>(e), static_cast<std::size_t>(e));
     };
     std::vector<HandOver> h_sac, h_cloned;
-    const sim::BaselineController labeller(sc, env.dynamics(), tp.label_time_constant_s);
+    const auto labeller = sim::BaselineController::labeller(sc, env.dynamics());
     OwnFlightFigures f_sac(sc, k), f_cloned(sc, k);
     const StepFigures s_sac{head, labeller, f_sac}, s_cloned{head, labeller, f_cloned};
     const auto o_sac = band_flights(env, k, actor, n, reset, h_sac, "SAC", &s_sac);
@@ -681,6 +699,34 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   write_file_atomic(report_path, res.report.dump(2) + "\n");
   save_actor(L.actor_done(k), actor);
   res.curve = std::move(curve);
+  return res;
+}
+
+AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
+                        const nn::Actor<float>& actor, const std::vector<HandOver>& start_states,
+                        const nlohmann::json& source) {
+  const RunLayout& L = ctx.layout;
+  AgentResult res{actor, {}, {}, {}};
+  const int n = selection_episodes(ctx);
+  std::vector<HandOver> handed;
+  const auto outcomes = band_flights(
+      env, k, res.actor, n,
+      [&](int e) {
+        reset_to_start(env, ctx.scenario.train, k, start_states, kSelectionStream,
+                       static_cast<std::uint64_t>(e), static_cast<std::size_t>(e));
+      },
+      handed, "adopted", nullptr);
+  res.report["adopted"] = source;
+  res.report["selection"] = {
+      {"episodes", n}, {"goal", goal_name(k)}, {"adopted", outcomes}, {"shipped", "adopted"}};
+  spdlog::info("agent {}: adopted from {}; {} of {} flights {}", k, source.at("bundle").dump(),
+               goal_count(outcomes, k), n, goal_name(k));
+  if (k < 3) save_handovers(L.handover(k + 1), handed);
+  res.next_start_states = std::move(handed);
+  save_curve(L.curve(k), res.curve);
+  write_file_atomic(L.root / ("agent" + std::to_string(k) + "_report.json"),
+                    res.report.dump(2) + "\n");
+  save_actor(L.actor_done(k), res.actor);
   return res;
 }
 

@@ -38,6 +38,15 @@ struct AgentResult {
 AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
                         const BandData& demos, const std::vector<HandOver>& start_states);
 
+// Takes agent k as trained elsewhere (a bundle's actor) instead of training
+// it: flies it from the start states its selection would fly, reports the
+// outcomes (`selection.adopted`) and `source`, and checkpoints it as trained,
+// its hand-overs as agent k + 1's start states. A resume then loads it as
+// any trained agent.
+AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
+                        const nn::Actor<float>& actor, const std::vector<HandOver>& start_states,
+                        const nlohmann::json& source);
+
 void save_handovers(const std::filesystem::path& path, const std::vector<HandOver>& h);
 std::vector<HandOver> load_handovers(const std::filesystem::path& path);
 void save_actor(const std::filesystem::path& path, nn::Actor<float>& a);

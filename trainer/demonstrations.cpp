@@ -79,7 +79,7 @@ std::vector<BandData> collect_demonstrations(sim::LandingEnv& env, int episodes,
   const int px = sc.camera.image_px;
   std::vector<BandData> bands(3);
   for (auto& b : bands) b.frames = FrameSet(px, kEstimatorTargets);
-  const sim::BaselineController baseline(sc, env.dynamics(), sc.train.label_time_constant_s);
+  const auto baseline = sim::BaselineController::labeller(sc, env.dynamics());
   nn::Rng rng(seed);
   const double keep = 0.9, fresh = std::sqrt(1 - keep * keep);
   Progress progress("demonstrations", episodes, "episodes");

@@ -77,7 +77,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   VisionPolicy policy(agents.actors, sc.camera.image_px);
   // The recovery's guidance law is the trainer's labeller, the demonstrator
   // the agents learned from, so a hand-back to the camera is a small step.
-  const sim::BaselineController guidance(sc, env.dynamics(), sc.train.label_time_constant_s);
+  const auto guidance = sim::BaselineController::labeller(sc, env.dynamics());
   const NavigationModel nav_model = fit_navigation(
       env, policy, guidance, o.navigation_flights, o.navigation_seed,
       std::max(1, dp.recovery_hold_steps), [&](int agent, const std::vector<float>& f) {

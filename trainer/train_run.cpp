@@ -12,6 +12,7 @@
 #include "trainer/agent_training.hpp"
 #include "trainer/arch_from_scenario.hpp"
 #include "trainer/archive.hpp"
+#include "trainer/bundle_scenario.hpp"
 #include "trainer/evaluate.hpp"
 #include "trainer/learning_curve.hpp"
 
@@ -40,6 +41,50 @@ std::vector<BandData> load_demos(const fs::path& path) {
     bands[k].entries = load_handovers(path.string() + ".entries" + std::to_string(k + 1));
   }
   return bands;
+}
+
+// Null when every agent is trained here.
+nlohmann::json agents_from_json(const TrainOptions& opt) {
+  if (opt.agents_from.empty()) return nullptr;
+  return {{"bundle", opt.agents_from.string()}, {"retrain_from", opt.retrain_from}};
+}
+
+// The actors of agents 1 .. retrain_from - 1 of opt.agents_from, refused
+// (InputError) when they do not fit the scenario's networks or frame gaps.
+struct AdoptedAgents {
+  std::vector<nn::Actor<float>> actors;  // actors[k - 1] = agent k
+  std::vector<nlohmann::json> sources;   // what adopt_agent reports
+};
+
+AdoptedAgents adopted_agents(const TrainOptions& opt, const sim::Scenario& sc,
+                             const nn::ArchSpec& arch) {
+  AdoptedAgents out;
+  if (opt.agents_from.empty()) return out;
+  if (opt.retrain_from < 2 || opt.retrain_from > 3) {
+    throw InputError("--retrain-from", "",
+                     "expected 2 or 3 with --agents-from, got " + std::to_string(opt.retrain_from));
+  }
+  const nn::Bundle b = nn::read_bundle(opt.agents_from);
+  const fs::path manifest = opt.agents_from / "manifest.json";
+  const nn::ArchSpec& a = b.arch;
+  if (a.image_px != arch.image_px || a.conv_channels != arch.conv_channels ||
+      a.extractor_dense != arch.extractor_dense || a.actor_hidden != arch.actor_hidden ||
+      a.actions != arch.actions) {
+    throw InputError(
+        manifest.string(), "arch",
+        "expected the scenario's networks (" + arch.describe() + "), got " + a.describe());
+  }
+  check_frame_gaps(b, opt.agents_from.string(), sc);
+  if (b.agents.size() < static_cast<std::size_t>(opt.retrain_from - 1)) {
+    throw InputError(manifest.string(), "agents",
+                     "expected at least " + std::to_string(opt.retrain_from - 1) + " agents");
+  }
+  for (int k = 1; k < opt.retrain_from; ++k) {
+    const nn::AgentModel& m = b.agents[static_cast<std::size_t>(k - 1)];
+    out.actors.push_back(nn::actor_from_graph(m.graph, arch, (opt.agents_from / m.file).string()));
+    out.sources.push_back({{"bundle", opt.agents_from.string()}, {"file", m.file}});
+  }
+  return out;
 }
 
 }  // namespace
@@ -72,9 +117,16 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
       throw InputError("--preset", "",
                        "this run was started with preset " + r.at("preset").get<std::string>());
     }
+    if (r.value("agents_from", nlohmann::json()) != agents_from_json(opt)) {
+      throw InputError("--agents-from", "",
+                       "this run was started with " +
+                           r.value("agents_from", nlohmann::json()).dump() +
+                           "; resume it with the same --agents-from and --retrain-from");
+    }
     earlier_s = r.value("wall_time_s", 0.0);
     spdlog::info("resuming {} ({:.0f} s trained before)", L.root.string(), earlier_s);
   }
+  const AdoptedAgents adopted = adopted_agents(opt, sc, arch_from_scenario(sc));
   fs::create_directories(L.checkpoints());
   auto write_run = [&](const std::string& state) {
     const double wall =
@@ -85,6 +137,7 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
                               {"preset", preset},
                               {"seed", sc.train.seed},
                               {"budget_scale", opt.budget_scale},
+                              {"agents_from", agents_from_json(opt)},
                               {"state", state},
                               {"wall_time_s", wall}};
     write_file_atomic(run_json, r.dump(2) + "\n");
@@ -119,7 +172,10 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
           k, k - 1);
       starts = demos[static_cast<std::size_t>(k - 1)].entries;
     }
-    AgentResult r = train_agent(ctx, env, k, demos[static_cast<std::size_t>(k - 1)], starts);
+    const auto i = static_cast<std::size_t>(k - 1);
+    AgentResult r = i < adopted.actors.size() && !fs::exists(L.actor_done(k))
+                        ? adopt_agent(ctx, env, k, adopted.actors[i], starts, adopted.sources[i])
+                        : train_agent(ctx, env, k, demos[i], starts);
     reports["agent" + std::to_string(k)] = r.report;
     starts = std::move(r.next_start_states);
     actors.push_back(std::move(r.actor));

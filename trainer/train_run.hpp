@@ -19,6 +19,11 @@ struct TrainOptions {
   double budget_scale = 1.0;    // multiplies env steps and episodes (smoke tests: tiny)
   std::uint64_t eval_seed = 0;  // first evaluation seed (episode i uses eval_seed + i)
   std::string command_line;     // recorded in the bundle's manifest
+  // Agents 1 .. retrain_from - 1 taken from this bundle instead of trained
+  // (empty: all three trained); they fly their selection flights to hand
+  // over to the first agent trained.
+  std::filesystem::path agents_from;
+  int retrain_from = 1;
 };
 
 // Returns the evaluation summary (also written to out/eval/summary.json).

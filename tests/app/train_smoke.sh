@@ -3,11 +3,14 @@
 # reports and learning curves; with DAgger validation on for agents 2 and 3,
 # each report names the iterate it ships, that iterate is the best of the
 # sequence (ties to the later one), judged on start states DAgger did not
-# fly from. KEEP=1 keeps the folder.
+# fly from, and each agent clones with its own bc_updates. KEEP=1 keeps the
+# folder.
 source "$(dirname "$0")/smoke_lib.sh"
 
-scenario_copy tiny.toml -e 's/^dagger_validation_episodes = .*/dagger_validation_episodes = [0, 400, 400]/'
+scenario_copy tiny.toml -e 's/^dagger_validation_episodes = .*/dagger_validation_episodes = [0, 400, 400]/' \
+  -e 's/^bc_updates = .*/bc_updates = [3000, 2000, 1000]/'
 grep -q '^dagger_validation_episodes = \[0, 400, 400\]' "$work/configs/tiny.toml"
+grep -q '^bc_updates = \[3000, 2000, 1000\]' "$work/configs/tiny.toml"
 
 "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/run" --budget-scale 0.003 > "$work/train.log" 2>&1 ||
   { tail -30 "$work/train.log"; exit 1; }
@@ -32,7 +35,41 @@ for k in (2, 3):
     assert r["behaviour_cloning"]["from_dagger_iterate"] == expected
     # Judged on the held-out half of agent k - 1's hand-overs.
     assert "odd half" in choice["validation_start_states"], choice
-print("DAgger iterate choice checked for agents 2 and 3")
+# Each agent clones with its own number of updates (scaled by the budget).
+updates = [json.load(open(f"{run}/agent{k}_report.json"))["behaviour_cloning"]["updates"] for k in (1, 2, 3)]
+assert updates[0] > updates[1] > updates[2] > 0, updates
+print("DAgger iterate choice checked for agents 2 and 3; cloning updates", updates)
 PY
 if find "$work/run" -name '*.tmp*' | grep -q .; then echo "temporary file left behind"; exit 1; fi
+
+# Agents 1 and 2 adopted from the run's bundle, agent 3 trained again with the
+# same seed: the adopted agents fly the same selection flights as the
+# policies the run shipped, so they hand over the same states, and agent 3
+# comes out byte for byte the run's own.
+"$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/adopt" --budget-scale 0.003 \
+  --agents-from "$work/run/bundle" --retrain-from 3 > "$work/adopt.log" 2>&1 ||
+  { tail -30 "$work/adopt.log"; exit 1; }
+for k in 1 2 3; do
+  cmp "$work/run/bundle/agent$k.onnx" "$work/adopt/bundle/agent$k.onnx" ||
+    { echo "agent $k differs from the run's"; exit 1; }
+done
+python3 - "$work/run" "$work/adopt" <<'PY'
+import json, sys
+run, adopt = sys.argv[1:]
+for k in (1, 2):
+    r = json.load(open(f"{run}/agent{k}_report.json"))["selection"]
+    a = json.load(open(f"{adopt}/agent{k}_report.json"))
+    assert a["adopted"]["file"] == f"agent{k}.onnx", a["adopted"]
+    assert a["selection"]["adopted"] == r[r["shipped"]], (k, a["selection"], r)
+m = json.load(open(f"{adopt}/bundle/manifest.json"))
+assert "--agents-from" in m["training"]["command"], m["training"]
+assert json.load(open(f"{adopt}/run.json"))["agents_from"]["retrain_from"] == 3
+print("adopted agents 1 and 2 hand over as the run's; agent 3 retrained to the same bytes")
+PY
+# A resume must name the same source.
+if "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/adopt" --budget-scale 0.003 \
+  --resume > "$work/resume.log" 2>&1; then
+  echo "resume without --agents-from was accepted"; exit 1
+fi
+grep -q -- "--agents-from" "$work/resume.log" || { cat "$work/resume.log"; exit 1; }
 echo "train smoke test passed"

@@ -244,11 +244,12 @@ TEST(Baseline, LateralGainKeepsTheTargetInTheNadirView) {
 // of the state: with the flying baseline's 0.5 s in a band it gives the same
 // command, with a slower loop a proportionally smaller correction.
 TEST(Baseline, LabelTimeConstantIsChosenByBand) {
-  const Scenario s = shipped_scenario();
+  Scenario s = shipped_scenario();
+  s.train.label_time_constant_s = {2.0, 0.5, 4.0};
   auto terrain = std::make_shared<const Terrain>(Terrain::from_scenario(s));
   LandingEnv env(s, terrain);
   const BaselineController flying(s, env.dynamics());
-  const BaselineController labeller(s, env.dynamics(), {2.0, 0.5, 4.0});
+  const auto labeller = BaselineController::labeller(s, env.dynamics());
   LanderState st;
   st.mass_kg = 1800.0;
   st.v_mps = {0.2, -0.1, -3.0};
@@ -262,6 +263,40 @@ TEST(Baseline, LabelTimeConstantIsChosenByBand) {
   const Eigen::Vector3d d = env.dynamics().drag(st.v_mps, st.p_m.z(), nullptr);
   EXPECT_NEAR((l.x() + d.x()) / (f.x() + d.x()), 0.25, 1e-9);
   EXPECT_NEAR((l.y() + d.y()) / (f.y() + d.y()), 0.25, 1e-9);
+}
+
+// The labeller's touchdown speed replaces the reward field's floor below the
+// switch altitude: flown on the true state it lands that much slower (plus
+// its velocity loop's lag), from the same start, and at the reward's own
+// value it is the reward's field.
+TEST(Baseline, LabellerTouchesDownAtItsOwnSpeed) {
+  const auto touchdown = [](double label_speed) {
+    Scenario s = shipped_scenario();
+    s.train.label_time_constant_s = {0.5, 0.5, 0.5};
+    s.train.label_touchdown_speed_mps = label_speed;
+    auto terrain = std::make_shared<const Terrain>(Terrain::from_scenario(s));
+    LandingEnv env(s, terrain);
+    const auto labeller = BaselineController::labeller(s, env.dynamics());
+    const FlightRecord r = fly_episode(
+        env, 21, [&](const LandingEnv& e) { return labeller.action(e.state(), e.v0_mps()); });
+    EXPECT_EQ(r.outcome, Outcome::kLanded) << "touchdown speed " << label_speed;
+    return r;
+  };
+  const Scenario s = shipped_scenario();
+  auto terrain = std::make_shared<const Terrain>(Terrain::from_scenario(s));
+  LandingEnv env(s, terrain);
+  const BaselineController flying(s, env.dynamics());
+  const FlightRecord reward_field = fly_episode(
+      env, 21, [&](const LandingEnv& e) { return flying.action(e.state(), e.v0_mps()); });
+  const FlightRecord same = touchdown(-s.reward.v_offset_low_mps);
+  EXPECT_EQ(same.touchdown_speed_mps(), reward_field.touchdown_speed_mps());
+  EXPECT_EQ(same.fuel_used_kg(), reward_field.fuel_used_kg());
+  const FlightRecord slow = touchdown(0.5);
+  EXPECT_GT(reward_field.touchdown_speed_mps(), 1.0);
+  EXPECT_LT(slow.touchdown_speed_mps(), reward_field.touchdown_speed_mps() - 0.4);
+  EXPECT_GT(slow.touchdown_speed_mps(), 0.5);
+  // Slower over the last metres costs hover propellant.
+  EXPECT_GT(slow.fuel_used_kg(), reward_field.fuel_used_kg());
 }
 
 TEST(Camera, SeesTargetInsideHalfTheFootprint) {

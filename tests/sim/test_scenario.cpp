@@ -107,6 +107,8 @@ TEST(Scenario, PerAgentTrainingKeysRefuseOneValue) {
   };
   EXPECT_THAT(error_of("dagger_rounds = " + list(s.train.dagger_rounds), "dagger_rounds = 3"),
               HasSubstr("'train.dagger_rounds': expected an array of 3 numbers"));
+  EXPECT_THAT(error_of("bc_updates = " + list(s.train.bc_updates), "bc_updates = 3000"),
+              HasSubstr("'train.bc_updates': expected an array of 3 numbers"));
   EXPECT_THAT(
       error_of("dagger_episodes = " + list(s.train.dagger_episodes), "dagger_episodes = [1, 2]"),
       HasSubstr("'train.dagger_episodes'"));
