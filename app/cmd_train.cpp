@@ -58,10 +58,8 @@ void register_train(CLI::App& app) {
     t.preset = o->preset;
     t.budget_scale = o->scale;
     t.eval_seed = o->eval_seed;
-    if (!o->agents_from.empty()) {
-      t.agents_from = o->agents_from;
-      t.retrain_from = o->retrain_from;
-    }
+    t.agents_from = o->agents_from;
+    t.retrain_from = o->retrain_from;
     t.command_line =
         "jezero train --scenario " + o->scenario + " --out " + o->out +
         (o->preset.empty() ? "" : " --preset " + o->preset) +

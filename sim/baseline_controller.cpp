@@ -1,5 +1,7 @@
 #include "sim/baseline_controller.hpp"
 
+#include <utility>
+
 #include "sim/episode.hpp"
 #include "sim/reward.hpp"
 

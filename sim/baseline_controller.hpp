@@ -4,7 +4,6 @@
 // first-order velocity loop, compensating gravity and drag. It shows the scenario can be landed and
 // is what the learned, vision-only agents are compared with.
 #include <Eigen/Core>
-#include <utility>
 #include <vector>
 
 #include "sim/dynamics.hpp"

@@ -126,7 +126,8 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
     earlier_s = r.value("wall_time_s", 0.0);
     spdlog::info("resuming {} ({:.0f} s trained before)", L.root.string(), earlier_s);
   }
-  const AdoptedAgents adopted = adopted_agents(opt, sc, arch_from_scenario(sc));
+  const nn::ArchSpec arch = arch_from_scenario(sc);
+  const AdoptedAgents adopted = adopted_agents(opt, sc, arch);
   fs::create_directories(L.checkpoints());
   auto write_run = [&](const std::string& state) {
     const double wall =
@@ -145,7 +146,6 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
   };
   write_run("started");
 
-  const nn::ArchSpec arch = arch_from_scenario(sc);
   sim::LandingEnv env(sc, std::move(terrain));
 
   std::vector<BandData> demos;
