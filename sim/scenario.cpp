@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -91,6 +92,30 @@ class Section {
       }
       check_range(key + "[" + std::to_string(i) + "]", v, lo, hi);
       out.push_back(v);
+    }
+    return out;
+  }
+
+  // An array of `len` strings, each one of `allowed`.
+  std::vector<std::string> strings(const std::string& key, std::size_t len,
+                                   const std::vector<std::string>& allowed) {
+    const toml::node& n = node(key);
+    const toml::array* a = n.as_array();
+    std::string one_of;
+    for (const std::string& v : allowed) one_of += (one_of.empty() ? "\"" : ", \"") + v + "\"";
+    const std::string want =
+        "an array of " + std::to_string(len) + " strings, each one of " + one_of;
+    if (a == nullptr) fail(key, "expected " + want + ", got " + type_name(n));
+    if (a->size() != len)
+      fail(key, "expected " + want + ", got " + std::to_string(a->size()) + " elements");
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const std::string at = key + "[" + std::to_string(i) + "]";
+      auto v = a->get(i)->value_exact<std::string>();
+      if (!v) fail(at, "expected a string, got " + type_name(*a->get(i)));
+      if (std::find(allowed.begin(), allowed.end(), *v) == allowed.end())
+        fail(at, "expected one of " + one_of + ", got \"" + *v + "\"");
+      out.push_back(*v);
     }
     return out;
   }
@@ -330,6 +355,7 @@ void read_train(Section s, TrainParams& p) {
   p.sac_updates_per_step = static_cast<int>(s.integer("sac_updates_per_step", 0, 1000));
   p.position_scale_m = s.numbers("position_scale_m", 3, 3, 1e-3, 1e6);
   p.velocity_scale_mps = s.numbers("velocity_scale_mps", 3, 3, 1e-3, 1e4);
+  p.estimator_lateral_position = s.strings("estimator_lateral_position", 3, {"scaled", "view"});
   p.label_time_constant_s = s.numbers("label_time_constant_s", 3, 3, 1e-3, 1e3);
   p.label_touchdown_speed_mps = s.number("label_touchdown_speed_mps", 1e-3, 100.0);
   p.eval_episodes = static_cast<int>(s.integer("eval_episodes", 1, 1000000));

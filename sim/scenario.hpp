@@ -168,6 +168,11 @@ struct TrainParams {
   int sac_updates_per_step{};
   std::vector<double> position_scale_m;    // per agent: position scale of the state vectors
   std::vector<double> velocity_scale_mps;  // per agent: velocity scale
+  // per agent: the estimator's lateral position target. "scaled": p_xy /
+  // position_scale_m; "view": p_xy in half-widths of the nadir view at the
+  // lander's altitude, the unit a frame measures it in, so the regression
+  // weighs a pixel the same at every altitude of the band
+  std::vector<std::string> estimator_lateral_position;
   // per agent: the velocity-loop time constant of the baseline when it labels
   // (demonstrations, DAgger); a slower loop than the flying baseline's gives
   // labels a vision estimate can predict (docs/training.md)

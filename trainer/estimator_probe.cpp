@@ -55,13 +55,15 @@ ProbeReport probe_estimator(sim::LandingEnv& env, const ProbeOptions& o) {
     for (int i = 0; i < h.samples(); ++i) {
       const auto e = y.col(i);
       const float* t = &h.target[static_cast<std::size_t>(i) * static_cast<std::size_t>(h.targets)];
-      const std::size_t b = bins.of(t[2] * scale.position_m);
-      const double ex = (e[0] - t[0]) * scale.position_m, ey = (e[1] - t[1]) * scale.position_m;
+      const double z_m = t[2] * scale.position_m;
+      const std::size_t b = bins.of(z_m);
+      const double lateral_m = lateral_target_unit_m(sc, o.band, z_m);
+      const double ex = (e[0] - t[0]) * lateral_m, ey = (e[1] - t[1]) * lateral_m;
       double ev = 0.0;
       for (int a = 3; a < 6; ++a) ev += std::pow((e[a] - t[a]) * scale.velocity_mps, 2);
       s.p[b] += ex * ex + ey * ey;
       s.v[b] += ev;
-      s.d2[b] += std::pow(t[0] * scale.position_m, 2) + std::pow(t[1] * scale.position_m, 2);
+      s.d2[b] += std::pow(t[0] * lateral_m, 2) + std::pow(t[1] * lateral_m, 2);
       ++s.n[b];
     }
     return s;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/camera.hpp"
 #include "sim/reward.hpp"
 
 namespace jezero::trainer {
@@ -53,9 +54,17 @@ void encode_critic_state(const sim::Scenario& s, int agent, const sim::LanderSta
   out[10] = static_cast<float>(v0 / band_scale(s, agent).velocity_mps);
 }
 
+double lateral_target_unit_m(const sim::Scenario& s, int agent, double altitude_m) {
+  if (s.train.estimator_lateral_position.at(static_cast<std::size_t>(agent - 1)) == "scaled")
+    return band_scale(s, agent).position_m;
+  return 0.5 * sim::footprint_m(s.camera, std::max(altitude_m, 1.0));
+}
+
 void encode_estimator_targets(const sim::Scenario& s, int agent, const sim::LanderState& st,
                               double v0, float* out) {
   encode_common(s, agent, st, v0, out);
+  const double unit = lateral_target_unit_m(s, agent, st.p_m.z());
+  for (int i = 0; i < 2; ++i) out[i] = static_cast<float>(st.p_m[i] / unit);
 }
 
 }  // namespace jezero::trainer

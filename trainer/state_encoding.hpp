@@ -15,7 +15,8 @@ namespace jezero::trainer {
 // p / s_p (3), v / s_v (3), v* / s_v (3, the field's self-consistent velocity),
 // propellant fraction, v0 / s_v.
 constexpr int kCriticStateDim = 11;
-// p / s_p (3), v / s_v (3), v* / s_v (3).
+// p / s_p (3; or p_xy in nadir half-views, [train] estimator_lateral_position),
+// v / s_v (3), v* / s_v (3).
 constexpr int kEstimatorTargets = 9;
 
 struct BandScale {
@@ -40,6 +41,11 @@ struct AltitudeBins {
  private:
   double lo_, width_;
 };
+
+// Metres per unit of agent k's lateral position target at altitude z: s_p, or
+// the half-width of the nadir view at z (at least at 1 m, so the unit stays
+// finite on the ground).
+double lateral_target_unit_m(const sim::Scenario& s, int agent, double altitude_m);
 
 void encode_critic_state(const sim::Scenario& s, int agent, const sim::LanderState& st,
                          double v0_mps, float* out);

@@ -119,6 +119,17 @@ TEST(Scenario, PerAgentTrainingKeysRefuseOneValue) {
               HasSubstr("'train.random_pair_descent_mps'"));
 }
 
+TEST(Scenario, EstimatorLateralPositionNamesTheBadEntry) {
+  const std::string key = "estimator_lateral_position = [\"scaled\", \"scaled\", \"scaled\"]";
+  EXPECT_THAT(error_of(key, "estimator_lateral_position = [\"scaled\", \"pixels\", \"view\"]"),
+              HasSubstr("'train.estimator_lateral_position[1]': expected one of \"scaled\", "
+                        "\"view\", got \"pixels\""));
+  EXPECT_THAT(error_of(key, "estimator_lateral_position = [\"view\"]"),
+              HasSubstr("'train.estimator_lateral_position': expected an array of 3 strings"));
+  EXPECT_THAT(error_of(key, "estimator_lateral_position = [1, 2, 3]"),
+              HasSubstr("'train.estimator_lateral_position[0]': expected a string"));
+}
+
 TEST(Scenario, MissingFileNamesIt) {
   try {
     load_scenario("/nonexistent/scenario.toml");

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/camera.hpp"
 #include "tests/sim/scenario_fixture.hpp"
 #include "trainer/own_flight_figures.hpp"
 
@@ -69,6 +70,38 @@ TEST(OwnFlightFigures, EstimateErrorsComeBackPerAxisAndBin) {
   EXPECT_NEAR(high.at("vertical_velocity_bias_mps").get<double>(), 0.0, 1e-4);
   EXPECT_NEAR(high.at("lateral_action_error_rms").get<double>(), 0.0, 1e-12);
   EXPECT_FALSE(j.contains("handover_median_distance_m"));
+}
+
+// In "view" units the lateral target is the target's offset in half-widths
+// of the nadir view: the view's edge is 1 at every altitude, and the figures
+// still come back in metres.
+TEST(OwnFlightFigures, ViewUnitsPutTheViewEdgeAtOneAndReportMetres) {
+  sim::Scenario s = shipped();
+  const int band = 2;
+  s.train.estimator_lateral_position[band - 1] = "view";
+  sim::LanderState st;
+  st.mass_kg = s.lander.wet_mass_kg;
+  for (double z : {40.0, 350.0}) {
+    const double half = 0.5 * sim::footprint_m(s.camera, z);
+    EXPECT_DOUBLE_EQ(lateral_target_unit_m(s, band, z), half);
+    st.p_m = {half, -0.5 * half, z};
+    float t[kEstimatorTargets];
+    encode_estimator_targets(s, band, st, 40.0, t);
+    EXPECT_FLOAT_EQ(t[0], 1.0f) << z;
+    EXPECT_FLOAT_EQ(t[1], -0.5f) << z;
+    EXPECT_FLOAT_EQ(t[2], static_cast<float>(z / band_scale(s, band).position_m)) << z;
+    EXPECT_TRUE(sim::sees_target(s.camera, st.p_m));
+  }
+  // The same 3-4-5 m error at 40 m and at 350 m: 5 m RMS in both bins.
+  OwnFlightFigures f(s, band, 2);
+  for (double z : {40.0, 350.0}) {
+    st.p_m = {10.0, -20.0, z};
+    const auto e = estimate_off(s, band, st, {3.0, 4.0, 0.0}, Eigen::Vector3d::Zero());
+    f.add(st, 40.0, e.data(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  }
+  const nlohmann::json j = f.json({});
+  for (const auto& bin : j.at("bins"))
+    EXPECT_NEAR(bin.at("lateral_position_rmse_m").get<double>(), 5.0, 1e-3);
 }
 
 }  // namespace
