@@ -356,6 +356,7 @@ void read_train(Section s, TrainParams& p) {
   p.position_scale_m = s.numbers("position_scale_m", 3, 3, 1e-3, 1e6);
   p.velocity_scale_mps = s.numbers("velocity_scale_mps", 3, 3, 1e-3, 1e4);
   p.estimator_lateral_position = s.strings("estimator_lateral_position", 3, {"scaled", "view"});
+  p.estimator_view_limit = s.number("estimator_view_limit", 0.1, 1e3);
   p.label_time_constant_s = s.numbers("label_time_constant_s", 3, 3, 1e-3, 1e3);
   p.label_touchdown_speed_mps = s.number("label_touchdown_speed_mps", 1e-3, 100.0);
   p.eval_episodes = static_cast<int>(s.integer("eval_episodes", 1, 1000000));

@@ -173,6 +173,10 @@ struct TrainParams {
   // lander's altitude, the unit a frame measures it in, so the regression
   // weighs a pixel the same at every altitude of the band
   std::vector<std::string> estimator_lateral_position;
+  // "view" targets are clipped to +- this many half-views: farther out the
+  // frame does not hold the target, and unbounded targets there would swamp
+  // the regression on the frames that do
+  double estimator_view_limit{};
   // per agent: the velocity-loop time constant of the baseline when it labels
   // (demonstrations, DAgger); a slower loop than the flying baseline's gives
   // labels a vision estimate can predict (docs/training.md)

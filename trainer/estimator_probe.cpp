@@ -46,7 +46,9 @@ ProbeReport probe_estimator(sim::LandingEnv& env, const ProbeOptions& o) {
     std::vector<double> p, v, d2;
     std::vector<int> n;
   };
-  // Per-bin squared errors of the estimate on h.
+  // Per-bin squared errors of the estimate on h. Frame sets keep only the
+  // targets, so in "view" units a state beyond estimator_view_limit counts at
+  // the limit: both its error and its distance are understated there.
   auto score = [&](const FrameSet& h) {
     Sums s{std::vector<double>(r.bins.size()), std::vector<double>(r.bins.size()),
            std::vector<double>(r.bins.size()), std::vector<int>(r.bins.size())};

@@ -24,7 +24,7 @@ void OwnFlightFigures::add(const sim::LanderState& state, double v0_mps, const f
   ++bin.n;
   const double lateral_m = lateral_target_unit_m(s_, band_, state.p_m.z());
   for (int i = 0; i < 2; ++i) {
-    bin.p += std::pow((estimate[i] - t[i]) * lateral_m, 2);
+    bin.p += std::pow(estimate[i] * lateral_m - state.p_m[i], 2);
     bin.v += std::pow((estimate[3 + i] - t[3 + i]) * sc.velocity_mps, 2);
     bin.track += std::pow((t[3 + i] - t[6 + i]) * sc.velocity_mps, 2);
   }

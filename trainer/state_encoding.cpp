@@ -63,8 +63,11 @@ double lateral_target_unit_m(const sim::Scenario& s, int agent, double altitude_
 void encode_estimator_targets(const sim::Scenario& s, int agent, const sim::LanderState& st,
                               double v0, float* out) {
   encode_common(s, agent, st, v0, out);
+  const auto k = static_cast<std::size_t>(agent - 1);
+  if (s.train.estimator_lateral_position.at(k) == "scaled") return;
   const double unit = lateral_target_unit_m(s, agent, st.p_m.z());
-  for (int i = 0; i < 2; ++i) out[i] = static_cast<float>(st.p_m[i] / unit);
+  const double lim = s.train.estimator_view_limit;
+  for (int i = 0; i < 2; ++i) out[i] = static_cast<float>(std::clamp(st.p_m[i] / unit, -lim, lim));
 }
 
 }  // namespace jezero::trainer

@@ -15,7 +15,8 @@ namespace jezero::trainer {
 // p / s_p (3), v / s_v (3), v* / s_v (3, the field's self-consistent velocity),
 // propellant fraction, v0 / s_v.
 constexpr int kCriticStateDim = 11;
-// p / s_p (3; or p_xy in nadir half-views, [train] estimator_lateral_position),
+// p / s_p (3; or p_xy in nadir half-views, clipped to estimator_view_limit:
+// [train] estimator_lateral_position),
 // v / s_v (3), v* / s_v (3).
 constexpr int kEstimatorTargets = 9;
 

@@ -91,6 +91,11 @@ TEST(OwnFlightFigures, ViewUnitsPutTheViewEdgeAtOneAndReportMetres) {
     EXPECT_FLOAT_EQ(t[1], -0.5f) << z;
     EXPECT_FLOAT_EQ(t[2], static_cast<float>(z / band_scale(s, band).position_m)) << z;
     EXPECT_TRUE(sim::sees_target(s.camera, st.p_m));
+    // Beyond the limit the target holds only the direction.
+    st.p_m = {-10.0 * half, 3.0 * half, z};
+    encode_estimator_targets(s, band, st, 40.0, t);
+    EXPECT_FLOAT_EQ(t[0], static_cast<float>(-s.train.estimator_view_limit)) << z;
+    EXPECT_FLOAT_EQ(t[1], static_cast<float>(s.train.estimator_view_limit)) << z;
   }
   // The same 3-4-5 m error at 40 m and at 350 m: 5 m RMS in both bins.
   OwnFlightFigures f(s, band, 2);
@@ -102,6 +107,15 @@ TEST(OwnFlightFigures, ViewUnitsPutTheViewEdgeAtOneAndReportMetres) {
   const nlohmann::json j = f.json({});
   for (const auto& bin : j.at("bins"))
     EXPECT_NEAR(bin.at("lateral_position_rmse_m").get<double>(), 5.0, 1e-3);
+  // A lander far out of view, estimated at the limit: the figure is its true
+  // distance from the limit, not the clipped targets' zero difference.
+  OwnFlightFigures far(s, band, 1);
+  st.p_m = {400.0, 0.0, 40.0};
+  const auto at_limit = estimate_off(s, band, st, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  far.add(st, 40.0, at_limit.data(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  const double limit_m = s.train.estimator_view_limit * 0.5 * sim::footprint_m(s.camera, 40.0);
+  EXPECT_NEAR(far.json({}).at("bins")[0].at("lateral_position_rmse_m").get<double>(),
+              400.0 - limit_m, 1e-3);
 }
 
 }  // namespace
