@@ -96,8 +96,8 @@ class Section {
     return out;
   }
 
-  // An array of `len` strings, each one of `allowed`.
-  std::vector<std::string> strings(const std::string& key, std::size_t len,
+  // An array of `len` strings, each one of `allowed`: their indices in it.
+  std::vector<std::size_t> choices(const std::string& key, std::size_t len,
                                    const std::vector<std::string>& allowed) {
     const toml::node& n = node(key);
     const toml::array* a = n.as_array();
@@ -108,14 +108,14 @@ class Section {
     if (a == nullptr) fail(key, "expected " + want + ", got " + type_name(n));
     if (a->size() != len)
       fail(key, "expected " + want + ", got " + std::to_string(a->size()) + " elements");
-    std::vector<std::string> out;
+    std::vector<std::size_t> out;
     for (std::size_t i = 0; i < a->size(); ++i) {
       const std::string at = key + "[" + std::to_string(i) + "]";
       auto v = a->get(i)->value_exact<std::string>();
       if (!v) fail(at, "expected a string, got " + type_name(*a->get(i)));
-      if (std::find(allowed.begin(), allowed.end(), *v) == allowed.end())
-        fail(at, "expected one of " + one_of + ", got \"" + *v + "\"");
-      out.push_back(*v);
+      const auto it = std::find(allowed.begin(), allowed.end(), *v);
+      if (it == allowed.end()) fail(at, "expected one of " + one_of + ", got \"" + *v + "\"");
+      out.push_back(static_cast<std::size_t>(it - allowed.begin()));
     }
     return out;
   }
@@ -355,7 +355,9 @@ void read_train(Section s, TrainParams& p) {
   p.sac_updates_per_step = static_cast<int>(s.integer("sac_updates_per_step", 0, 1000));
   p.position_scale_m = s.numbers("position_scale_m", 3, 3, 1e-3, 1e6);
   p.velocity_scale_mps = s.numbers("velocity_scale_mps", 3, 3, 1e-3, 1e4);
-  p.estimator_lateral_position = s.strings("estimator_lateral_position", 3, {"scaled", "view"});
+  p.estimator_lateral_position.clear();
+  for (std::size_t c : s.choices("estimator_lateral_position", 3, {"scaled", "view"}))
+    p.estimator_lateral_position.push_back(c == 0 ? LateralTarget::kScaled : LateralTarget::kView);
   p.estimator_view_limit = s.number("estimator_view_limit", 0.1, 1e3);
   p.label_time_constant_s = s.numbers("label_time_constant_s", 3, 3, 1e-3, 1e3);
   p.label_touchdown_speed_mps = s.number("label_touchdown_speed_mps", 1e-3, 100.0);

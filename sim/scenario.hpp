@@ -135,6 +135,10 @@ struct SacParams {
 };
 
 // How `jezero train` spends its budget (docs/training.md).
+// The estimator's lateral position target ([train] estimator_lateral_position:
+// "scaled" or "view").
+enum class LateralTarget { kScaled, kView };
+
 struct TrainParams {
   std::string preset;          // "fast" ([sac_fast]) or "paper" ([sac], Table 3)
   std::uint64_t seed{};        // seeds every random choice of a training run
@@ -172,7 +176,7 @@ struct TrainParams {
   // position_scale_m; "view": p_xy in half-widths of the nadir view at the
   // lander's altitude, the unit a frame measures it in, so the regression
   // weighs a pixel the same at every altitude of the band
-  std::vector<std::string> estimator_lateral_position;
+  std::vector<LateralTarget> estimator_lateral_position;
   // "view" targets are clipped to +- this many half-views: farther out the
   // frame does not hold the target, and unbounded targets there would swamp
   // the regression on the frames that do

@@ -177,20 +177,20 @@ void load_dense(const fs::path& path, nn::Dense<float>& d) {
 }
 
 nlohmann::json estimator_json(const EstimatorReport& er, const sim::TrainParams& tp, int k) {
-  nlohmann::json j = {
-      {"train_samples", er.train_samples},
-      {"validation_samples", er.validation_samples},
-      {"epochs", er.epochs},
-      {"train_mse", er.train_loss},
-      {"validation_mse", er.validation_loss},
-      {"validation_rmse_scaled", er.validation_rmse},
-      {"targets", tp.estimator_lateral_position[static_cast<std::size_t>(k - 1)] == "view"
-                      ? "p_xy/half view (2), z/s_p, v/s_v (3), v*/s_v (3)"
-                      : "p/s_p (3), v/s_v (3), v*/s_v (3)"},
-      {"scales",
-       {{"s_p_m", tp.position_scale_m[static_cast<std::size_t>(k - 1)]},
-        {"s_v_mps", tp.velocity_scale_mps[static_cast<std::size_t>(k - 1)]}}},
-      {"seconds", er.seconds}};
+  nlohmann::json j = {{"train_samples", er.train_samples},
+                      {"validation_samples", er.validation_samples},
+                      {"epochs", er.epochs},
+                      {"train_mse", er.train_loss},
+                      {"validation_mse", er.validation_loss},
+                      {"validation_rmse_scaled", er.validation_rmse},
+                      {"targets", tp.estimator_lateral_position[static_cast<std::size_t>(k - 1)] ==
+                                          sim::LateralTarget::kView
+                                      ? "p_xy/half view (2), z/s_p, v/s_v (3), v*/s_v (3)"
+                                      : "p/s_p (3), v/s_v (3), v*/s_v (3)"},
+                      {"scales",
+                       {{"s_p_m", tp.position_scale_m[static_cast<std::size_t>(k - 1)]},
+                        {"s_v_mps", tp.velocity_scale_mps[static_cast<std::size_t>(k - 1)]}}},
+                      {"seconds", er.seconds}};
   if (er.pair_train_samples > 0) {
     j["random_pairs"] = {{"train_samples", er.pair_train_samples},
                          {"validation_samples", er.pair_validation_samples},

@@ -55,7 +55,8 @@ void encode_critic_state(const sim::Scenario& s, int agent, const sim::LanderSta
 }
 
 double lateral_target_unit_m(const sim::Scenario& s, int agent, double altitude_m) {
-  if (s.train.estimator_lateral_position.at(static_cast<std::size_t>(agent - 1)) == "scaled")
+  if (s.train.estimator_lateral_position.at(static_cast<std::size_t>(agent - 1)) ==
+      sim::LateralTarget::kScaled)
     return band_scale(s, agent).position_m;
   return 0.5 * sim::footprint_m(s.camera, std::max(altitude_m, 1.0));
 }
@@ -63,8 +64,9 @@ double lateral_target_unit_m(const sim::Scenario& s, int agent, double altitude_
 void encode_estimator_targets(const sim::Scenario& s, int agent, const sim::LanderState& st,
                               double v0, float* out) {
   encode_common(s, agent, st, v0, out);
-  const auto k = static_cast<std::size_t>(agent - 1);
-  if (s.train.estimator_lateral_position.at(k) == "scaled") return;
+  if (s.train.estimator_lateral_position.at(static_cast<std::size_t>(agent - 1)) ==
+      sim::LateralTarget::kScaled)
+    return;  // encode_common wrote p / s_p
   const double unit = lateral_target_unit_m(s, agent, st.p_m.z());
   const double lim = s.train.estimator_view_limit;
   for (int i = 0; i < 2; ++i) out[i] = static_cast<float>(std::clamp(st.p_m[i] / unit, -lim, lim));

@@ -78,7 +78,7 @@ TEST(OwnFlightFigures, EstimateErrorsComeBackPerAxisAndBin) {
 TEST(OwnFlightFigures, ViewUnitsPutTheViewEdgeAtOneAndReportMetres) {
   sim::Scenario s = shipped();
   const int band = 2;
-  s.train.estimator_lateral_position[band - 1] = "view";
+  s.train.estimator_lateral_position[band - 1] = sim::LateralTarget::kView;
   sim::LanderState st;
   st.mass_kg = s.lander.wet_mass_kg;
   for (double z : {40.0, 350.0}) {
