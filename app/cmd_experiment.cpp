@@ -45,6 +45,7 @@ void register_experiment(CLI::App& app) {
     std::uint64_t seed = 3000000;
     int navigation_flights = 100;
     int confirm_alarms = 1;
+    bool frames = false;
     std::uint64_t navigation_seed = 3500000;
     std::vector<int> recovery_bands{1, 2, 3};
     double recovery_false_alarms = 0.01;
@@ -91,6 +92,9 @@ void register_experiment(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.5))
       ->capture_default_str();
   t6->add_option("--out", o->out, "output folder")->capture_default_str();
+  t6->add_flag("--frames", o->frames,
+               "also write OUT/table6_frames.csv: every monitored frame's P(attack), to judge an "
+               "alarm rule offline on the same flights");
   t6->callback([o] {
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, -1);
@@ -109,6 +113,7 @@ void register_experiment(CLI::App& app) {
     t.recovery_false_alarms = o->recovery_false_alarms;
     t.recovery_bands = 0;
     for (int band : o->recovery_bands) t.recovery_bands |= 1u << (band - 1);
+    if (o->frames) t.frames_csv = std::filesystem::path(o->out) / "table6_frames.csv";
     const auto r = trainer::experiment_table6(sc, terrain, t);
     emit(o->out, "table6", r, trainer::table6_markdown(r));
   });

@@ -216,6 +216,8 @@ struct DetectorParams {
   double adadelta_rho{};
   double adadelta_eps{};
   double max_train_minutes{};  // wall-time cap of each detector training
+  double weight_decay{};       // L2 on the detector's parameters, added to the gradient
+  double input_noise{};        // std of Gaussian noise on the standardised training inputs
   int recovery_hold_steps{};   // steps the executive holds its last trusted command
   int experiment_episodes{};   // per eps in table6 (paper: 30)
   int benign_episodes{};       // per benign perturbation in table6

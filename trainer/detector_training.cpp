@@ -47,6 +47,8 @@ DetectorTrainOptions DetectorTrainOptions::from(const sim::DetectorParams& p) {
   o.max_minutes = p.max_train_minutes;
   o.rho = p.adadelta_rho;
   o.eps = p.adadelta_eps;
+  o.weight_decay = p.weight_decay;
+  o.input_noise = p.input_noise;
   o.seed = p.seed;
   return o;
 }
@@ -116,7 +118,7 @@ DetectorFit fit_detector(const nn::ArchSpec& arch, int steps, const nn::Mat<floa
   nn::Adadelta<float> opt(params, {o.learning_rate, o.rho, o.eps});
   nn::Detector<float> best = net;
   fit.best_val_loss = mean_loss(net, zv, y_val);
-  Rng rng(o.seed ^ 0xD37EC7ULL);
+  Rng rng(o.seed ^ 0xD37EC7ULL), noise_rng(o.seed ^ 0x9015EULL);
   std::vector<Eigen::Index> order(static_cast<std::size_t>(zt.cols()));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
   nn::Detector<float>::Pass pass;
@@ -138,6 +140,12 @@ DetectorFit fit_detector(const nn::ArchSpec& arch, int steps, const nn::Mat<floa
         xb.col(static_cast<Eigen::Index>(k)) = zt.col(order[b0 + k]);
         yb[k] = y_train[static_cast<std::size_t>(order[b0 + k])];
       }
+      // Noise on the inputs, drawn only when asked, so that a detector
+      // trained without it keeps its random stream.
+      if (o.input_noise > 0)
+        for (Eigen::Index c = 0; c < xb.cols(); ++c)
+          for (Eigen::Index r = 0; r < xb.rows(); ++r)
+            xb(r, c) += static_cast<float>(o.input_noise * noise_rng.normal());
       const nn::Mat<float>& p = net.forward(xb, pass);
       train_loss += bce(p, yb.data(), static_cast<Eigen::Index>(B));
       // d mean BCE / dp; the sigmoid's backward multiplies by p (1 - p).
@@ -150,6 +158,9 @@ DetectorFit fit_detector(const nn::ArchSpec& arch, int steps, const nn::Mat<floa
       }
       nn::zero_grads(params);
       net.backward(pass, dp);
+      if (o.weight_decay > 0)
+        for (const nn::ParamRef<float>& q : params)
+          *q.grad += static_cast<float>(o.weight_decay) * *q.value;
       opt.step();
     }
     fit.train_loss.push_back(train_loss / static_cast<double>(order.size()));

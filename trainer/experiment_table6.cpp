@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "common/atomic_file.hpp"
 #include "common/progress.hpp"
 #include "common/rng.hpp"
 #include "common/stats.hpp"
@@ -41,6 +42,20 @@ struct Tally {
       y.push_back(f.attacked ? 1.0f : 0.0f);
       correct += f.alarm == f.attacked ? 1 : 0;
       ++frames;
+    }
+  }
+};
+
+// One CSV row per monitored frame (Table6Options::frames_csv).
+struct FrameLog {
+  bool on = false;
+  std::string csv = "kind,eps_255,seed,step,agent,attacked,p_attack\n";
+  void add(const std::string& kind, double eps_255, std::uint64_t seed, const LoopResult& r) {
+    if (!on) return;
+    for (const FrameRecord& f : r.frames) {
+      if (std::isnan(f.p_attack)) continue;
+      csv += fmt::format("{},{:g},{},{},{},{},{:.6g}\n", kind, eps_255, seed, f.step, f.agent,
+                         f.attacked ? 1 : 0, f.p_attack);
     }
   }
 };
@@ -143,6 +158,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
 
   nlohmann::json rows = nlohmann::json::array();
   Tally all_fgsm;
+  FrameLog frame_log;
+  frame_log.on = !o.frames_csv.empty();
   for (double eps_255 : dp.eps_255) {
     Tally fgsm, pgd;
     int landed = 0, landed_hold = 0, landed_dr = 0, landed_clean = 0, landed_clean_dr = 0;
@@ -186,6 +203,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         landed += r.landed() ? 1 : 0;
         fgsm.add(r);
         all_fgsm.add(r);
+        frame_log.add("fgsm", eps_255, seed, r);
         int in_window = 0, first = -1;
         for (const FrameRecord& f : r.frames) {
           if (!f.attacked) {
@@ -234,7 +252,9 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         lo.tamper = &t;
         lo.monitor_only_in_window = true;
         lo.stop_at_step = onset + dp.attack_steps;
-        pgd.add(fly_in_loop(env, seed, agents, policy, lo));
+        const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
+        pgd.add(r);
+        frame_log.add("pgd", eps_255, seed, r);
         shift_pgd += t.mean_action_shift() * t.attacked_frames();
         pgd_attacked += t.attacked_frames();
       }
@@ -292,7 +312,9 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
       lo.monitor = &monitor;
       lo.monitor_only_in_window = true;
       lo.stop_at_step = onset + dp.attack_steps;
-      for (const FrameRecord& f : fly_in_loop(env, seed, agents, policy, lo).frames) {
+      const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
+      frame_log.add(name, magnitude, seed, r);
+      for (const FrameRecord& f : r.frames) {
         if (!f.attacked) continue;
         alarms += f.alarm ? 1 : 0;
         ++frames;
@@ -311,6 +333,11 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   benign_run("brightness +10 %", sim::BenignKind::kBrightness, kBrightnessChange);
   benign_run("brightness -10 %", sim::BenignKind::kBrightness, -kBrightnessChange);
   progress.finish();
+  if (frame_log.on) {
+    if (o.frames_csv.has_parent_path())
+      std::filesystem::create_directories(o.frames_csv.parent_path());
+    write_file_atomic(o.frames_csv, frame_log.csv);
+  }
 
   double s_land = 0, s_acc = 0, s_rec = 0, s_hold = 0;
   for (const auto& r : rows) {

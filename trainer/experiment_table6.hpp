@@ -32,6 +32,10 @@ struct Table6Options {
   // The executive's alarm threshold: the P(attack) quantile that gives this
   // share of alarms on the clean calibration flights (0: the detector's own).
   double recovery_false_alarms = 0.01;
+  // If set, every monitored frame of the FGSM, PGD and benign flights (kind,
+  // eps, seed, step, agent, attacked, P(attack)) goes to this CSV, so that an
+  // alarm rule can be judged offline on the same flights.
+  std::filesystem::path frames_csv;
 };
 
 nlohmann::json experiment_table6(const sim::Scenario& sc,

@@ -64,7 +64,7 @@ for flight, step in after:
     assert step > last_attacked.get(flight, -1), (flight, step, last_attacked)
 PY
 "$jezero" experiment table5 "$work/bundle" --data "$work/data-benign" --out "$work/out-benign" > /dev/null
-"$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --navigation-flights 6 --out "$work/out" > "$work/t6.txt"
+"$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --navigation-flights 6 --out "$work/out" --frames > "$work/t6.txt"
 grep -q "48.67 %" "$work/t6.txt"
 for f in table5.md table5.json table6.md table6.json; do
   [ -s "$work/out/$f" ] || { echo "missing $f"; exit 1; }
@@ -78,6 +78,19 @@ grep -q '"gain_search"' "$work/out/table6.json"
 grep -q "Navigation filter, fitted on 6 clean flights" "$work/t6.txt"
 grep -q '"false_alarm_rate"' "$work/out/table6.json"
 grep -q '"action_shift_random_noise"' "$work/out/table6.json"
+# --frames: one row per monitored frame, the FGSM ones as many as Eq. 26 counts.
+python3 - "$work/out" <<'PY'
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/table6_frames.csv")))
+t6 = json.load(open(sys.argv[1] + "/table6.json"))
+for r in t6["rows"]:
+    fgsm = [x for x in rows if x["kind"] == "fgsm" and float(x["eps_255"]) == r["eps_255"]]
+    assert len(fgsm) == r["frames"], (len(fgsm), r["frames"])
+    assert sum(int(x["attacked"]) for x in fgsm) == r["attacked_frames"]
+    assert all(0.0 <= float(x["p_attack"]) <= 1.0 for x in fgsm)
+kinds = {x["kind"] for x in rows}
+assert {"fgsm", "pgd"} <= kinds and any(k.startswith("brightness") for k in kinds), kinds
+PY
 
 # The bench's DeepSHAP table scores the detector with each background on
 # a data set's test frames.

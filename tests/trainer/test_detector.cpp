@@ -175,6 +175,42 @@ TEST(DetectorTraining, LearnsASeparableSetAndFoldsTheStandardisation) {
   EXPECT_GT(m.auroc, 0.98);
 }
 
+// Weight decay pulls the weights the standardisation does not touch (the
+// recurrent ones) towards zero; input noise regularises without stopping
+// the detector from learning; both at zero leave the fit as it was.
+TEST(DetectorTraining, WeightDecayShrinksAndInputNoiseStillLearns) {
+  const ShapDataset d = synthetic(1200, 2);
+  std::vector<std::size_t> fit, val;
+  for (std::size_t i = 0; i < d.size(); ++i) (d.split[i] == kSplitTest ? val : fit).push_back(i);
+  nn::ArchSpec arch;
+  arch.extractor_dense = {8, 8, 4};
+  arch.detector_lstm = 8;
+  arch.detector_dense = 4;
+  DetectorTrainOptions o;
+  o.batch = 64;
+  o.learning_rate = 1.0;
+  o.max_epochs = 15;
+  o.patience_epochs = 15;
+  const auto xf = detector_inputs(d, fit, DetectorInput::kShap);
+  const auto xv = detector_inputs(d, val, DetectorInput::kShap);
+  const auto yf = detector_labels(d, fit), yv = detector_labels(d, val);
+  const DetectorFit plain = fit_detector(arch, 3, xf, yf, xv, yv, o);
+  const DetectorFit again = fit_detector(arch, 3, xf, yf, xv, yv, o);
+  EXPECT_EQ(plain.val_loss, again.val_loss);
+
+  DetectorTrainOptions wd = o;
+  wd.weight_decay = 0.05;
+  const DetectorFit decayed = fit_detector(arch, 3, xf, yf, xv, yv, wd);
+  EXPECT_LT(decayed.net.lstm.R.norm(), 0.8 * plain.net.lstm.R.norm());
+
+  DetectorTrainOptions nz = o;
+  nz.input_noise = 0.3;
+  const DetectorFit noisy = fit_detector(arch, 3, xf, yf, xv, yv, nz);
+  EXPECT_NE(noisy.val_loss, plain.val_loss);
+  nn::Detector<float> net = noisy.net;
+  EXPECT_GT(binary_metrics(predict(net, xv), yv, 0.5).accuracy, 0.95);
+}
+
 // Widths small enough that a random bundle is written in milliseconds.
 nn::ArchSpec bundle_arch() {
   nn::ArchSpec arch;
