@@ -218,9 +218,12 @@ struct DetectorParams {
   double max_train_minutes{};  // wall-time cap of each detector training
   double weight_decay{};       // L2 on the detector's parameters, added to the gradient
   double input_noise{};        // std of Gaussian noise on the standardised training inputs
-  int recovery_hold_steps{};   // steps the executive holds its last trusted command
-  int experiment_episodes{};   // per eps in table6 (paper: 30)
-  int benign_episodes{};       // per benign perturbation in table6
+  // Share of the validation negatives the exported threshold lets through
+  // (a false-alarm budget); 0: the sigmoid's midpoint, 0.5.
+  double threshold_false_alarms{};
+  int recovery_hold_steps{};  // steps the executive holds its last trusted command
+  int experiment_episodes{};  // per eps in table6 (paper: 30)
+  int benign_episodes{};      // per benign perturbation in table6
 };
 
 // The minimum-fuel reference trajectory (sim/fuel_optimal.hpp,

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include "common/atomic_file.hpp"
@@ -271,9 +272,19 @@ const char* detector_export_name(DetectorExport e) {
   }
 }
 
+double threshold_for_false_alarms(std::vector<float> negatives, double false_alarms) {
+  if (!(false_alarms > 0.0) || negatives.empty()) return 0.5;
+  std::sort(negatives.begin(), negatives.end(), std::greater<>());
+  // Alarms are p > threshold: at the k-th largest value the k larger ones
+  // (and none of the equal ones) pass.
+  const auto k = static_cast<std::size_t>(std::floor(false_alarms * negatives.size()));
+  const double t = negatives[std::min(k, negatives.size() - 1)];
+  return std::clamp(t, 0.001, 0.999);
+}
+
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
-                      const std::map<std::string, double>& figures) {
+                      const std::map<std::string, double>& figures, double threshold) {
   nn::Bundle b = nn::read_bundle(bundle_dir);
   if (nets.size() != 1 && nets.size() != b.agents.size())
     throw std::invalid_argument("export_detectors: one detector, or one per agent");
@@ -283,6 +294,7 @@ void export_detectors(const std::filesystem::path& bundle_dir,
     b.detectors.push_back({name + ".onnx", nn::detector_graph(nets[k], name)});
   }
   for (const auto& [k, v] : figures) b.training.evaluation[k] = v;
+  if (!std::isnan(threshold)) b.detector_threshold = threshold;
   const std::filesystem::path dir = std::filesystem::absolute(bundle_dir).lexically_normal();
   const std::filesystem::path fresh = dir.string() + ".new", old = dir.string() + ".old";
   std::filesystem::remove_all(fresh);
@@ -366,7 +378,9 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
   const nn::Bundle bundle = nn::read_bundle(bundle_dir);
   const DetectorTrainOptions o = DetectorTrainOptions::from(sc.detector);
-  const double thr = bundle.detector_threshold;
+  // The three kinds are compared at the sigmoid's midpoint; the exported
+  // threshold is set afterwards from the chosen kind's validation frames.
+  const double thr = 0.5;
   nlohmann::json report = {{"format", "jezero-detector-report"},
                            {"command", command_line},
                            {"data", data_dir.string()},
@@ -456,6 +470,35 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
               : agents_win ? std::string("one detector per agent validates better")
                            : std::string("one detector per agent does not validate better than "
                                          "one for all agents")}};
+  // The exported threshold: a false-alarm budget on the chosen kind's
+  // validation negatives (clean, benign and after-attack frames alike), so
+  // the test split and table6's flights stay unseen.
+  const std::vector<float>& p_val = export_agents ? pooled_val : shared.p_val;
+  const std::vector<float> y_val_exported = export_agents ? y_val : detector_labels(d, all.val);
+  std::vector<float> negatives;
+  for (std::size_t k = 0; k < p_val.size(); ++k)
+    if (y_val_exported[k] < 0.5f) negatives.push_back(p_val[k]);
+  const double alarm_thr =
+      threshold_for_false_alarms(negatives, sc.detector.threshold_false_alarms);
+  nlohmann::json thr_j = {
+      {"exported", alarm_thr},
+      {"false_alarm_budget", sc.detector.threshold_false_alarms},
+      {"rule", sc.detector.threshold_false_alarms > 0
+                   ? "P(attack) above which at most the budget of the validation negatives lie"
+                   : "the sigmoid's midpoint"},
+      {"validation", binary_metrics(p_val, y_val_exported, alarm_thr).to_json()}};
+  if (export_agents) {
+    thr_j["test"] = binary_metrics(pooled_test, y_test, alarm_thr).to_json();
+  } else {
+    std::vector<float> p, y;
+    for (std::size_t k = 0; k < all.test.size(); ++k) {
+      if (d.benign[all.test[k]] != 0) continue;
+      p.push_back(shared.p_test[k]);
+      y.push_back(d.attacked[all.test[k]] != 0 ? 1.0f : 0.0f);
+    }
+    thr_j["test"] = binary_metrics(p, y, alarm_thr).to_json();
+  }
+  report["exported_threshold"] = thr_j;
   const nlohmann::json& exported = export_agents ? per_agent : report["shared"];
   const char* test_key = export_agents ? "pooled_test" : "test";
   double train_acc = report["shared"]["train"]["accuracy"].get<double>();
@@ -472,17 +515,20 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   export_detectors(bundle_dir, export_agents ? per_agent_nets : std::vector{shared.fit.net},
                    {{"detector_train_accuracy", train_acc},
                     {"detector_test_accuracy", exported[test_key]["accuracy"]},
-                    {"detector_test_auroc", exported[test_key]["auroc"]}});
+                    {"detector_test_accuracy_at_threshold", thr_j["test"]["accuracy"]},
+                    {"detector_test_fpr_at_threshold", thr_j["test"]["fpr"]},
+                    {"detector_test_auroc", exported[test_key]["auroc"]}},
+                   alarm_thr);
   write_file_atomic(data_dir / "detector_report.json", report.dump(2) + "\n");
   spdlog::info(
       "detector: shared test accuracy {:.2f}% (train {:.2f}%), AUROC {:.4f}; per agent {:.2f}%; "
-      "raw features {:.2f}%; exported {}",
+      "raw features {:.2f}%; exported {}, threshold {:.4f}",
       100 * report["shared"]["test"]["accuracy"].get<double>(),
       100 * report["shared"]["train"]["accuracy"].get<double>(),
       report["shared"]["test"]["auroc"].get<double>(),
       complete ? 100 * per_agent["pooled_test"]["accuracy"].get<double>() : 0.0,
       100 * report["raw_features"]["test"]["accuracy"].get<double>(),
-      report["choice"]["exported"].get<std::string>());
+      report["choice"]["exported"].get<std::string>(), alarm_thr);
   return report;
 }
 

@@ -8,6 +8,7 @@
 // baseline on the raw 16 features (one LSTM step) to show what SHAP adds.
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -90,8 +91,16 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
 // Replaces the bundle's detectors with `nets`: one for every agent, or
 // nets[k - 1] for agent k. Writes the new bundle next to it and swaps the
 // folders, so a reader sees the old or the new bundle, whole.
+// Replaces the bundle's detectors (and, unless NaN, its alarm threshold).
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
-                      const std::map<std::string, double>& figures);
+                      const std::map<std::string, double>& figures,
+                      double threshold = std::numeric_limits<double>::quiet_NaN());
+
+// The alarm threshold that lets at most `false_alarms` of the negatives'
+// P(attack) values through (p > threshold), clamped to [0.001, 0.999] so
+// that it stays a probability the Q15 monitor can compare with; 0.5 when
+// false_alarms is 0 or there are no negatives.
+double threshold_for_false_alarms(std::vector<float> negatives, double false_alarms);
 
 }  // namespace jezero::trainer

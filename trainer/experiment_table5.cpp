@@ -63,6 +63,10 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
   const std::vector<float> pe = predict_rows(b, dets, d, test);
   const BinaryMetrics mt = binary_metrics(pt, detector_labels(d, train), thr);
   const BinaryMetrics me = binary_metrics(pe, detector_labels(d, test), thr);
+  // A bundle's threshold may be a false-alarm budget (docs/attacks-and-
+  // detector.md); the sigmoid's midpoint is where the three kinds compare.
+  const BinaryMetrics mt_half = binary_metrics(pt, detector_labels(d, train), 0.5);
+  const BinaryMetrics me_half = binary_metrics(pe, detector_labels(d, test), 0.5);
 
   // Test accuracy per eps / clean and per agent.
   std::map<std::string, std::pair<int, int>> by_eps, by_agent;
@@ -99,6 +103,8 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
                         {"test_accuracy", me.accuracy},
                         {"train", mt.to_json()},
                         {"test", me.to_json()},
+                        {"train_at_half", mt_half.to_json()},
+                        {"test_at_half", me_half.to_json()},
                         {"test_per_eps", acc(by_eps)},
                         {"test_per_agent", acc(by_agent)}}}};
   const std::filesystem::path rep = data_dir / "detector_report.json";
@@ -126,10 +132,16 @@ std::string table5_markdown(const nlohmann::json& r) {
   s += per_agent ? "The bundle's detectors: one per agent, each on its agent's frames.\n\n"
                  : "The bundle's detector: one for all agents.\n\n";
   s += "| | paper | ours |\n|---|---|---|\n";
-  s += fmt::format("| training accuracy | 96.89 % | {} (n = {}) |\n",
+  const double thr = r["threshold"].get<double>();
+  const std::string at = thr == 0.5 ? "" : fmt::format(" at the bundle's threshold {:.4g}", thr);
+  s += fmt::format("| training accuracy{} | 96.89 % | {} (n = {}) |\n", at,
                    pct(o["train_accuracy"].get<double>()), o["train"]["n"].get<int>());
-  s += fmt::format("| test accuracy | 97.16 % | {} (n = {}) |\n",
+  s += fmt::format("| test accuracy{} | 97.16 % | {} (n = {}) |\n", at,
                    pct(o["test_accuracy"].get<double>()), o["test"]["n"].get<int>());
+  if (thr != 0.5 && o.contains("test_at_half"))
+    s += fmt::format("| training / test accuracy at 0.5 | 96.89 / 97.16 % | {} / {} |\n",
+                     pct(o["train_at_half"]["accuracy"].get<double>()),
+                     pct(o["test_at_half"]["accuracy"].get<double>()));
   s += fmt::format("| test AUROC | - | {:.4f} |\n", o["test"]["auroc"].get<double>());
   s += fmt::format("| test TPR at 1 % FPR | - | {} |\n",
                    pct(o["test"]["tpr_at_1pct_fpr"].get<double>()));
@@ -139,15 +151,16 @@ std::string table5_markdown(const nlohmann::json& r) {
   if (r.contains("raw_features_test")) {
     // Both kinds as trained on this data set (the bundle holds one of them).
     if (r.contains("shared_test"))
-      s += fmt::format("| test accuracy, one detector for all agents{} | - | {} |\n",
+      s += fmt::format("| test accuracy at 0.5, one detector for all agents{} | - | {} |\n",
                        per_agent ? "" : " (the bundle's)",
                        pct(r["shared_test"]["accuracy"].get<double>()));
-    s += fmt::format("| test accuracy, one detector per agent{} | - | {} |\n",
+    s += fmt::format("| test accuracy at 0.5, one detector per agent{} | - | {} |\n",
                      per_agent ? " (the bundle's)" : "",
                      pct(r["per_agent_test"]["accuracy"].get<double>()));
-    s += fmt::format("| test accuracy, raw 16 features (baseline) | - | {} (AUROC {:.4f}) |\n",
-                     pct(r["raw_features_test"]["accuracy"].get<double>()),
-                     r["raw_features_test"]["auroc"].get<double>());
+    s += fmt::format(
+        "| test accuracy at 0.5, raw 16 features (baseline) | - | {} (AUROC {:.4f}) |\n",
+        pct(r["raw_features_test"]["accuracy"].get<double>()),
+        r["raw_features_test"]["auroc"].get<double>());
   }
   s += "\nTest accuracy per eps (attacked frames: the share detected) and on clean frames:\n\n";
   s += "| frames | n | accuracy |\n|---|---|---|\n";

@@ -35,6 +35,23 @@ sum=$(sha256sum "$work/data/dataset.bin" | cut -d' ' -f1)
 "$jezero" experiment table5 "$work/bundle" --data "$work/data" --out "$work/out" > "$work/t5.txt"
 grep -q "97.16 %" "$work/t5.txt"
 
+# A false-alarm budget sets the exported threshold from the validation
+# negatives: the manifest carries it, and table5 scores at it and at 0.5.
+sed -e 's/^threshold_false_alarms = .*/threshold_false_alarms = 0.25/' "$work/configs/tiny.toml" > "$work/configs/budget.toml"
+cp -r "$work/bundle" "$work/bundle-budget"
+"$jezero" train-detector "$work/bundle-budget" --scenario "$work/configs/budget.toml" --data "$work/data" --stage detector
+python3 - "$work/bundle-budget/manifest.json" "$work/data/detector_report.json" <<'PY'
+import json, sys
+m, r = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+t = r["exported_threshold"]
+assert t["false_alarm_budget"] == 0.25 and t["exported"] != 0.5, t
+assert abs(m["detector"]["threshold"] - t["exported"]) < 1e-12, (m["detector"], t)
+assert t["validation"]["fpr"] <= 0.25, t
+PY
+"$jezero" experiment table5 "$work/bundle-budget" --data "$work/data" --out "$work/out-budget" > "$work/t5b.txt"
+grep -q "at the bundle's threshold" "$work/t5b.txt" || { cat "$work/t5b.txt"; exit 1; }
+grep -q "training / test accuracy at 0.5" "$work/t5b.txt"
+
 # Benign and after-attack negatives: their own quotas, in the plan (another
 # folder); table5 reads the version-2 file (its few flights all fall in the
 # training split here, so there is no benign test row to check).

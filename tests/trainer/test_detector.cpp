@@ -211,6 +211,21 @@ TEST(DetectorTraining, WeightDecayShrinksAndInputNoiseStillLearns) {
   EXPECT_GT(binary_metrics(predict(net, xv), yv, 0.5).accuracy, 0.95);
 }
 
+// The exported threshold lets through at most the budget of the negatives
+// (alarms are p > threshold), ties included, and stays a Q15 probability.
+TEST(DetectorThreshold, FalseAlarmBudgetOnTheNegatives) {
+  std::vector<float> neg;
+  for (int i = 0; i < 100; ++i) neg.push_back(static_cast<float>(i) / 100.0f);
+  const double t = threshold_for_false_alarms(neg, 0.05);
+  EXPECT_EQ(std::count_if(neg.begin(), neg.end(), [&](float p) { return p > t; }), 5);
+  EXPECT_FLOAT_EQ(static_cast<float>(t), 0.94f);
+  EXPECT_EQ(threshold_for_false_alarms(neg, 0.0), 0.5);
+  EXPECT_EQ(threshold_for_false_alarms({}, 0.05), 0.5);
+  EXPECT_EQ(threshold_for_false_alarms(std::vector<float>(10, 0.7f), 0.1), 0.7f);
+  EXPECT_EQ(threshold_for_false_alarms(std::vector<float>(10, 1.0f), 0.01), 0.999);
+  EXPECT_EQ(threshold_for_false_alarms(std::vector<float>(10, 0.0f), 0.01), 0.001);
+}
+
 // Widths small enough that a random bundle is written in milliseconds.
 nn::ArchSpec bundle_arch() {
   nn::ArchSpec arch;
