@@ -332,6 +332,17 @@ struct Trained {
   std::vector<float> p_train, p_val, p_test;
 };
 
+// The test frames the paper's figure is on (clean and attacked; not the
+// benign or after-attack negatives), appended with their labels.
+void append_paper_test(const ShapDataset& d, const Split& s, const Trained& t,
+                       std::vector<float>& p, std::vector<float>& y) {
+  for (std::size_t k = 0; k < s.test.size(); ++k) {
+    if (d.benign[s.test[k]] != 0) continue;
+    p.push_back(t.p_test[k]);
+    y.push_back(d.attacked[s.test[k]] != 0 ? 1.0f : 0.0f);
+  }
+}
+
 Trained train_one(const ShapDataset& d, const Split& s, DetectorInput input,
                   const nn::ArchSpec& arch, const DetectorTrainOptions& o) {
   const int steps = input == DetectorInput::kShap ? d.actions : 1;
@@ -391,11 +402,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   // test_per_eps.
   auto metrics = [&](const Trained& t, const Split& s) {
     std::vector<float> p, y;
-    for (std::size_t k = 0; k < s.test.size(); ++k) {
-      if (d.benign[s.test[k]] != 0) continue;
-      p.push_back(t.p_test[k]);
-      y.push_back(d.attacked[s.test[k]] != 0 ? 1.0f : 0.0f);
-    }
+    append_paper_test(d, s, t, p, y);
     return nlohmann::json{
         {"train", binary_metrics(t.p_train, detector_labels(d, s.fit), thr).to_json()},
         {"validation", binary_metrics(t.p_val, detector_labels(d, s.val), thr).to_json()},
@@ -429,11 +436,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
     const auto yv = detector_labels(d, s.val);
     y_val.insert(y_val.end(), yv.begin(), yv.end());
     // The test figure is on clean and attacked frames, as the shared one's.
-    for (std::size_t j = 0; j < s.test.size(); ++j) {
-      if (d.benign[s.test[j]] != 0) continue;
-      pooled_test.push_back(t.p_test[j]);
-      y_test.push_back(d.attacked[s.test[j]] != 0 ? 1.0f : 0.0f);
-    }
+    append_paper_test(d, s, t, pooled_test, y_test);
     per_agent_nets.push_back(t.fit.net);
   }
   per_agent["pooled_validation"] = binary_metrics(pooled_val, y_val, thr).to_json();
@@ -491,11 +494,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
     thr_j["test"] = binary_metrics(pooled_test, y_test, alarm_thr).to_json();
   } else {
     std::vector<float> p, y;
-    for (std::size_t k = 0; k < all.test.size(); ++k) {
-      if (d.benign[all.test[k]] != 0) continue;
-      p.push_back(shared.p_test[k]);
-      y.push_back(d.attacked[all.test[k]] != 0 ? 1.0f : 0.0f);
-    }
+    append_paper_test(d, all, shared, p, y);
     thr_j["test"] = binary_metrics(p, y, alarm_thr).to_json();
   }
   report["exported_threshold"] = thr_j;
