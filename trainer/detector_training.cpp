@@ -6,13 +6,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <numeric>
 
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 #include "common/progress.hpp"
 #include "common/rng.hpp"
+#include "common/stats.hpp"
 #include "nn/bundle.hpp"
 #include "nn/export.hpp"
 #include "nn/optim.hpp"
@@ -272,14 +272,10 @@ const char* detector_export_name(DetectorExport e) {
   }
 }
 
-double threshold_for_false_alarms(std::vector<float> negatives, double false_alarms) {
+double threshold_for_false_alarms(const std::vector<float>& negatives, double false_alarms) {
   if (!(false_alarms > 0.0) || negatives.empty()) return 0.5;
-  std::sort(negatives.begin(), negatives.end(), std::greater<>());
-  // Alarms are p > threshold: at the k-th largest value the k larger ones
-  // (and none of the equal ones) pass.
-  const auto k = static_cast<std::size_t>(std::floor(false_alarms * negatives.size()));
-  const double t = negatives[std::min(k, negatives.size() - 1)];
-  return std::clamp(t, 0.001, 0.999);
+  return std::clamp(quantile({negatives.begin(), negatives.end()}, 1.0 - false_alarms), 0.001,
+                    0.999);
 }
 
 void export_detectors(const std::filesystem::path& bundle_dir,

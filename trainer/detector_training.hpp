@@ -90,17 +90,18 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
 
 // Replaces the bundle's detectors with `nets`: one for every agent, or
 // nets[k - 1] for agent k. Writes the new bundle next to it and swaps the
-// folders, so a reader sees the old or the new bundle, whole.
-// Replaces the bundle's detectors (and, unless NaN, its alarm threshold).
+// folders, so a reader sees the old or the new bundle, whole. A threshold
+// other than NaN replaces the bundle's alarm threshold too.
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
                       const std::map<std::string, double>& figures,
                       double threshold = std::numeric_limits<double>::quiet_NaN());
 
 // The alarm threshold that lets at most `false_alarms` of the negatives'
-// P(attack) values through (p > threshold), clamped to [0.001, 0.999] so
-// that it stays a probability the Q15 monitor can compare with; 0.5 when
-// false_alarms is 0 or there are no negatives.
-double threshold_for_false_alarms(std::vector<float> negatives, double false_alarms);
+// P(attack) values through (p > threshold): their nearest-rank quantile
+// 1 - false_alarms, as table6's recovery threshold, clamped to
+// [0.001, 0.999] so that it stays a probability the Q15 monitor can compare
+// with; 0.5 when false_alarms is 0 or there are no negatives.
+double threshold_for_false_alarms(const std::vector<float>& negatives, double false_alarms);
 
 }  // namespace jezero::trainer

@@ -61,12 +61,13 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
   const double thr = b.detector_threshold;
   const std::vector<float> pt = predict_rows(b, dets, d, train);
   const std::vector<float> pe = predict_rows(b, dets, d, test);
-  const BinaryMetrics mt = binary_metrics(pt, detector_labels(d, train), thr);
-  const BinaryMetrics me = binary_metrics(pe, detector_labels(d, test), thr);
+  const std::vector<float> yt = detector_labels(d, train), ye = detector_labels(d, test);
+  const BinaryMetrics mt = binary_metrics(pt, yt, thr);
+  const BinaryMetrics me = binary_metrics(pe, ye, thr);
   // A bundle's threshold may be a false-alarm budget (docs/attacks-and-
   // detector.md); the sigmoid's midpoint is where the three kinds compare.
-  const BinaryMetrics mt_half = binary_metrics(pt, detector_labels(d, train), 0.5);
-  const BinaryMetrics me_half = binary_metrics(pe, detector_labels(d, test), 0.5);
+  const BinaryMetrics mt_half = binary_metrics(pt, yt, 0.5);
+  const BinaryMetrics me_half = binary_metrics(pe, ye, 0.5);
 
   // Test accuracy per eps / clean and per agent.
   std::map<std::string, std::pair<int, int>> by_eps, by_agent;

@@ -48,7 +48,7 @@ struct Tally {
 
 // One CSV row per monitored frame (Table6Options::frames_csv).
 struct FrameLog {
-  bool on = false;
+  bool on;
   std::string csv = "kind,eps_255,seed,step,agent,attacked,p_attack\n";
   void add(const std::string& kind, double eps_255, std::uint64_t seed, const LoopResult& r) {
     if (!on) return;
@@ -158,8 +158,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
 
   nlohmann::json rows = nlohmann::json::array();
   Tally all_fgsm;
-  FrameLog frame_log;
-  frame_log.on = !o.frames_csv.empty();
+  FrameLog frame_log{!o.frames_csv.empty()};
   for (double eps_255 : dp.eps_255) {
     Tally fgsm, pgd;
     int landed = 0, landed_hold = 0, landed_dr = 0, landed_clean = 0, landed_clean_dr = 0;

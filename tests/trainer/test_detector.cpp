@@ -148,29 +148,42 @@ TEST(ShapDatasetFile, RoundTripAndRefusals) {
   expect_refused(0, 3);                    // frame 0 is clean: a kind the format does not have
 }
 
-TEST(DetectorTraining, LearnsASeparableSetAndFoldsTheStandardisation) {
-  const ShapDataset d = synthetic(1200, 2);
-  std::vector<std::size_t> fit, val;
-  for (std::size_t i = 0; i < d.size(); ++i) (d.split[i] == kSplitTest ? val : fit).push_back(i);
+// A small detector on the synthetic set, its test split as validation.
+struct SmallFit {
   nn::ArchSpec arch;
-  arch.extractor_dense = {8, 8, 4};
-  arch.detector_lstm = 8;
-  arch.detector_dense = 4;
   DetectorTrainOptions o;
-  o.batch = 64;
-  o.learning_rate = 1.0;  // Adadelta's own scale, so a few epochs suffice
-  o.max_epochs = 15;
-  o.patience_epochs = 5;
-  const auto xf = detector_inputs(d, fit, DetectorInput::kShap);
-  const auto xv = detector_inputs(d, val, DetectorInput::kShap);
-  const DetectorFit f =
-      fit_detector(arch, 3, xf, detector_labels(d, fit), xv, detector_labels(d, val), o);
+  nn::Mat<float> xf, xv;
+  std::vector<float> yf, yv;
+  SmallFit() {
+    const ShapDataset d = synthetic(1200, 2);
+    std::vector<std::size_t> fit, val;
+    for (std::size_t i = 0; i < d.size(); ++i) (d.split[i] == kSplitTest ? val : fit).push_back(i);
+    arch.extractor_dense = {8, 8, 4};
+    arch.detector_lstm = 8;
+    arch.detector_dense = 4;
+    o.batch = 64;
+    o.learning_rate = 1.0;  // Adadelta's own scale, so a few epochs suffice
+    o.max_epochs = 15;
+    o.patience_epochs = 5;
+    xf = detector_inputs(d, fit, DetectorInput::kShap);
+    xv = detector_inputs(d, val, DetectorInput::kShap);
+    yf = detector_labels(d, fit);
+    yv = detector_labels(d, val);
+  }
+  DetectorFit run(const DetectorTrainOptions& with) const {
+    return fit_detector(arch, 3, xf, yf, xv, yv, with);
+  }
+};
+
+TEST(DetectorTraining, LearnsASeparableSetAndFoldsTheStandardisation) {
+  const SmallFit s;
+  const DetectorFit f = s.run(s.o);
   EXPECT_GE(f.epochs, 1);
   EXPECT_LT(f.best_val_loss, f.val_loss.front() + 1e-12);
   EXPECT_LT(f.best_val_loss, 0.3);
   nn::Detector<float> net = f.net;
   // The folded network reads raw values (around 100) and still separates them.
-  const BinaryMetrics m = binary_metrics(predict(net, xv), detector_labels(d, val), 0.5);
+  const BinaryMetrics m = binary_metrics(predict(net, s.xv), s.yv, 0.5);
   EXPECT_GT(m.accuracy, 0.95);
   EXPECT_GT(m.auroc, 0.98);
 }
@@ -179,36 +192,24 @@ TEST(DetectorTraining, LearnsASeparableSetAndFoldsTheStandardisation) {
 // recurrent ones) towards zero; input noise regularises without stopping
 // the detector from learning; both at zero leave the fit as it was.
 TEST(DetectorTraining, WeightDecayShrinksAndInputNoiseStillLearns) {
-  const ShapDataset d = synthetic(1200, 2);
-  std::vector<std::size_t> fit, val;
-  for (std::size_t i = 0; i < d.size(); ++i) (d.split[i] == kSplitTest ? val : fit).push_back(i);
-  nn::ArchSpec arch;
-  arch.extractor_dense = {8, 8, 4};
-  arch.detector_lstm = 8;
-  arch.detector_dense = 4;
-  DetectorTrainOptions o;
-  o.batch = 64;
-  o.learning_rate = 1.0;
-  o.max_epochs = 15;
+  const SmallFit s;
+  DetectorTrainOptions o = s.o;
   o.patience_epochs = 15;
-  const auto xf = detector_inputs(d, fit, DetectorInput::kShap);
-  const auto xv = detector_inputs(d, val, DetectorInput::kShap);
-  const auto yf = detector_labels(d, fit), yv = detector_labels(d, val);
-  const DetectorFit plain = fit_detector(arch, 3, xf, yf, xv, yv, o);
-  const DetectorFit again = fit_detector(arch, 3, xf, yf, xv, yv, o);
+  const DetectorFit plain = s.run(o);
+  const DetectorFit again = s.run(o);
   EXPECT_EQ(plain.val_loss, again.val_loss);
 
   DetectorTrainOptions wd = o;
   wd.weight_decay = 0.05;
-  const DetectorFit decayed = fit_detector(arch, 3, xf, yf, xv, yv, wd);
+  const DetectorFit decayed = s.run(wd);
   EXPECT_LT(decayed.net.lstm.R.norm(), 0.8 * plain.net.lstm.R.norm());
 
   DetectorTrainOptions nz = o;
   nz.input_noise = 0.3;
-  const DetectorFit noisy = fit_detector(arch, 3, xf, yf, xv, yv, nz);
+  const DetectorFit noisy = s.run(nz);
   EXPECT_NE(noisy.val_loss, plain.val_loss);
   nn::Detector<float> net = noisy.net;
-  EXPECT_GT(binary_metrics(predict(net, xv), yv, 0.5).accuracy, 0.95);
+  EXPECT_GT(binary_metrics(predict(net, s.xv), s.yv, 0.5).accuracy, 0.95);
 }
 
 // The exported threshold lets through at most the budget of the negatives
