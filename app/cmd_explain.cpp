@@ -133,7 +133,7 @@ void run_explain(ExplainOptions o) {
   fmt::print("{:>8}", "x");
   for (int i = 0; i < F; ++i) fmt::print(" {:>10.3e}", x(i));
   fmt::print("\ndetector ({}): P(attack) = {:.4f} -> {}\n", det.file, p_attack,
-             p_attack > b.detector_threshold ? "ATTACK" : "clean");
+             p_attack > det.threshold ? "ATTACK" : "clean");
   if (!o.json.empty()) {
     nlohmann::json j;
     j["bundle"] = o.bundle;
@@ -153,7 +153,8 @@ void run_explain(ExplainOptions o) {
     j["actions"] = std::vector<double>(fx.data(), fx.data() + fx.size());
     j["expected_actions"] = std::vector<double>(ef.data(), ef.data() + ef.size());
     j["p_attack"] = p_attack;
-    j["attack"] = p_attack > b.detector_threshold;
+    j["threshold"] = det.threshold;
+    j["attack"] = p_attack > det.threshold;
     write_file_atomic(o.json, j.dump(2) + "\n");
     spdlog::info("wrote {}", o.json);
   }

@@ -81,11 +81,11 @@ void run_inspect(const InspectOptions& o) {
                a.background.size(), a.background.features.rows(),
                a.background.summary ? ", weighted summary" : "");
   }
-  fmt::print("  {} ({}), threshold {}\n",
+  fmt::print("  {} ({})\n",
              b.detector_per_agent() ? "detectors, one per agent" : "detector, for every agent",
-             b.detectors.size(), b.detector_threshold);
+             b.detectors.size());
   for (const nn::DetectorModel& d : b.detectors) {
-    fmt::print("    {}\n", d.file);
+    fmt::print("    {}, alarm threshold {}\n", d.file, d.threshold);
     print_graph(d.graph, d.file);
   }
   fmt::print("  training: {} (seed {}, {:.1f} s)\n", b.training.command, b.training.seed,

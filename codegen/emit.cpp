@@ -452,9 +452,10 @@ std::string detector_file(const QFlight& q, const ArenaPlan& m, std::int64_t& ro
 std::string api_header(const QFlight& q, const Emitted& e) {
   std::string s = banner(q, "The flight API: what the executive calls (docs/codegen.md).");
   s += "#pragma once\n#include <cstdint>\n\n#include \"target/fixed.hpp\"\n\n" + abi_assert();
-  std::string ff, nbg, gaps;
+  std::string ff, nbg, gaps, thr;
   int max_gap = 1;
   for (const QAgent& a : q.agents) {
+    thr += fmt::format("{}{}", thr.empty() ? "" : ", ", q.detector_of(a).attack_threshold_q15);
     ff += fmt::format("{}{}", ff.empty() ? "" : ", ", a.extractor.back().out_frac);
     nbg += fmt::format("{}{}", nbg.empty() ? "" : ", ", a.background);
     gaps += fmt::format("{}{}", gaps.empty() ? "" : ", ", a.frame_gap_steps);
@@ -480,7 +481,9 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "inline constexpr int kActionsFrac = 15;                   // actions in [-1, 1] at Q15\n"
       "inline constexpr int kShapFrac = {};                       // SHAP values at Q(kShapFrac)\n"
       "inline constexpr int kAttackFrac = 15;                    // P(attack) at Q15\n"
-      "inline constexpr int16_t kAttackThresholdQ15 = {};\n"
+      "// Agent k's monitor declares an attack when P(attack) > kAttackThresholdQ15[k-1]\n"
+      "// (the threshold of the detector that watches it).\n"
+      "inline constexpr int16_t kAttackThresholdQ15[kAgents] = {{{}}};\n"
       "inline constexpr double kThrustXyMaxN = {};              // N: Fx = a0 / 2^15 * "
       "kThrustXyMaxN\n"
       "inline constexpr double kThrustZMaxN = {};              // N: Fz = (a2 / 2^15 + 1) / 2 * "
@@ -512,7 +515,7 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures]);\n\n"
       "}}  // namespace jezero::generated\n",
       q.px, q.px * q.px * q.channels, q.features, q.actions, q.agents.size(), nbg, gaps,
-      max_gap + 1, ff, q.shap_frac, q.attack_threshold_q15, q.thrust_xy_max_n, q.thrust_z_max_n,
+      max_gap + 1, ff, q.shap_frac, thr, q.thrust_xy_max_n, q.thrust_z_max_n,
       2 * e.gnc.words + 4 * wide_words(q),
       2 * e.monitor.words + 4 * wide_words(q) + 8 * q.actions * q.features);
   return s;
@@ -627,8 +630,10 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
        "                     bool* attack) {\n"
        "  const int32_t status = shap_step(agent, features, shap_out);\n"
        "  const int16_t p = status == 0 ? detector_step(agent, shap_out) : int16_t{0};\n"
+       "  // A bad agent reads agent 1's threshold, which p = 0 never exceeds.\n"
+       "  const int32_t k = status == 0 ? agent - 1 : 0;\n"
        "  *p_attack_q15 = p;\n"
-       "  *attack = p > kAttackThresholdQ15;\n"
+       "  *attack = p > kAttackThresholdQ15[k];\n"
        "  return status;\n}\n\n}  // namespace jezero::generated\n";
   return s;
 }

@@ -121,6 +121,7 @@ struct QDetector {
   std::vector<std::int64_t> b;  // 4H at Q(acc frac)
   std::vector<QLayer> head;     // dense ReLU, dense Sigmoid
   std::vector<TensorInfo> tensors;
+  std::int16_t attack_threshold_q15 = 16384;  // attack when p_attack (Q15) > it
   int acc_frac() const { return x_frac + w_frac; }
   int shift() const { return acc_frac() - 12; }
   // The plan in words, for the report and the generated array's comment.
@@ -134,8 +135,6 @@ struct QFlight {
   int shap_frac = 0;  // format of the SHAP values (and the detector input)
   TensorInfo shap_info;
   std::vector<QDetector> detectors;  // one for every agent, or one per agent
-  std::int16_t attack_threshold_q15 =
-      16384;  // attack when p_attack (Q15) > threshold, any detector
   const QDetector& detector_of(const QAgent& a) const {
     return detectors.at(static_cast<std::size_t>(a.detector));
   }

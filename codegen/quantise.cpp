@@ -600,7 +600,6 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
   q.shap_info = info("shap", q.actions * q.features, q.shap_frac, shap_max,
                      std::numeric_limits<double>::quiet_NaN());
 
-  q.attack_threshold_q15 = q16(b.detector_threshold, 15);
   // Detectors: one for every agent, or agent k's own, each calibrated on
   // the SHAP matrices of the agents it watches.
   for (QAgent& a : q.agents) a.detector = static_cast<int>(b.detector_index(a.index));
@@ -612,6 +611,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     out.detectors.push_back(float_detector(b, k));
     q.detectors.push_back(quantise_detector(
         out.detectors.back(), nn::detector_name(k, b.detectors.size()), q.shap_frac, watched));
+    q.detectors.back().attack_threshold_q15 = q16(b.detectors[k].threshold, 15);
   }
 
   // Saturation on the calibration data, through the integer reference.

@@ -290,7 +290,7 @@ std::int16_t detector(const QFlight& q, int agent, const std::int16_t* shap_valu
     layer(q, l, x, pre, post, nullptr, 0, sat);
     x = widen(post);
   }
-  *attack = post[0] > q.attack_threshold_q15;
+  *attack = post[0] > d.attack_threshold_q15;
   return post[0];
 }
 

@@ -44,7 +44,7 @@ HeadTrace head(const QFlight& q, const QAgent& a, const std::int16_t* features,
 void shap(const QFlight& q, const QAgent& a, const std::int16_t* features, std::int16_t* out,
           SatCount* sat = nullptr);
 // P(attack) in Q15 from agent `agent`'s A x F SHAP values, by the detector
-// that watches it; *attack = p > threshold. 0 and no attack for an agent
+// that watches it; *attack = p > that detector's threshold. 0 and no attack for an agent
 // not in 1..agents (as the generated detector_step).
 std::int16_t detector(const QFlight& q, int agent, const std::int16_t* shap, bool* attack,
                       SatCount* sat = nullptr);

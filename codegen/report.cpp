@@ -277,7 +277,7 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
         "{}: LSTM x Q{}, W Q{}, R Q{}, accumulator Q{} (proved max {:.4g} LSB), summed {}; gates "
         "Q12 -> tables -> Q15, cell Q12 (|c| <= 3 after 3 steps), h Q15. Threshold {} (Q15).\n\n",
         d.name, d.x_frac, d.w_frac, d.r_frac, d.acc_frac(), d.acc_bound, d.plan_note(),
-        q.attack_threshold_q15);
+        d.attack_threshold_q15);
     layer_table(s, d.head);
     s += "\n";
     ts.insert(ts.end(), d.tensors.begin(), d.tensors.end());

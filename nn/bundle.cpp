@@ -216,11 +216,14 @@ void write_bundle(const fs::path& dir, Bundle& b) {
   if (b.detectors.size() != 1 && b.detectors.size() != b.agents.size())
     throw std::invalid_argument("write_bundle: one detector, or one per agent");
   std::set<std::string> names{kManifestFile};
-  json detector_files = json::array();
+  json detector_files = json::array(), thresholds = json::array();
   for (const DetectorModel& d : b.detectors) {
     if (!names.insert(d.file).second)
       throw std::invalid_argument("write_bundle: file name " + d.file + " used twice");
+    if (!(d.threshold > 0.0 && d.threshold < 1.0))
+      throw std::invalid_argument("write_bundle: detector " + d.file + " threshold not in (0, 1)");
     detector_files.push_back(d.file);
+    thresholds.push_back(d.threshold);
   }
   for (auto& a : b.agents) {
     if (a.background_file.empty()) a.background_file = background_file_name(a.index);
@@ -267,7 +270,7 @@ void write_bundle(const fs::path& dir, Bundle& b) {
               {"per_agent", b.detector_per_agent()},
               {"input", kShapInput},
               {"output", kAttackProb},
-              {"threshold", b.detector_threshold}}},
+              {"thresholds", thresholds}}},
             {"training",
              {{"command", b.training.command},
               {"seed", b.training.seed},
@@ -421,14 +424,35 @@ Bundle read_bundle(const fs::path& dir) {
     det_files.emplace_back(r.get<std::string>(det, "file", "detector.", "a file name"),
                            "detector.file");
   }
-  b.detector_threshold = r.get<double>(det, "threshold", "detector.", "a number in (0, 1)");
-  if (!(b.detector_threshold > 0.0 && b.detector_threshold < 1.0))
-    r.fail("detector.threshold", "expected a number in (0, 1)");
+  // Format 5: one threshold per detector, in the order of the files;
+  // before, one for all.
+  std::vector<double> thresholds;
+  if (b.format_version >= 5) {
+    const json& t = r.at(det, "thresholds", "detector.");
+    if (!t.is_array() || t.size() != det_files.size())
+      r.fail("detector.thresholds", "expected a list of " + std::to_string(det_files.size()) +
+                                        " numbers in (0, 1), one per detector file");
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const std::string field = "detector.thresholds[" + std::to_string(i) + "]";
+      if (!t[i].is_number()) r.fail(field, "expected a number in (0, 1)");
+      thresholds.push_back(t[i].get<double>());
+    }
+  } else {
+    thresholds.assign(det_files.size(),
+                      r.get<double>(det, "threshold", "detector.", "a number in (0, 1)"));
+  }
+  for (std::size_t i = 0; i < thresholds.size(); ++i)
+    if (!(thresholds[i] > 0.0 && thresholds[i] < 1.0))
+      r.fail(b.format_version >= 5 ? "detector.thresholds[" + std::to_string(i) + "]"
+                                   : std::string("detector.threshold"),
+             "expected a number in (0, 1)");
   b.detectors.clear();
-  for (const auto& [name, field] : det_files) {
+  for (std::size_t k = 0; k < det_files.size(); ++k) {
+    const auto& [name, field] = det_files[k];
     const std::string f = (dir / name).string();
     DetectorModel d;
     d.file = name;
+    d.threshold = thresholds[k];
     d.graph = from_onnx_bytes(load(name, field), f);
     expect_io(d.graph, f, true, kShapInput, {3, -1, F});
     expect_io(d.graph, f, false, kAttackProb, {-1, 1});

@@ -20,7 +20,7 @@
 
 namespace jezero::nn {
 
-inline constexpr int kBundleFormatVersion = 4;
+inline constexpr int kBundleFormatVersion = 5;
 // Largest frame gap an agent may have (sim::kMaxFrameGapSteps is the same).
 inline constexpr int kMaxFrameGapSteps = 50;
 // Oldest format read_bundle accepts (1: one background for all agents).
@@ -66,6 +66,9 @@ struct TrainingRecord {
 struct DetectorModel {
   std::string file = "detector.onnx";  // relative to the bundle folder
   Graph graph;
+  // P(attack) above which this detector declares an attack (format 5: one
+  // per detector; formats 1-4 hold one for all).
+  double threshold = 0.5;
 };
 
 struct Bundle {
@@ -77,12 +80,13 @@ struct Bundle {
   // features mean, so a detector per agent can learn its signatures apart
   // (docs/attacks-and-detector.md measures both). Formats 1-3 hold one.
   std::vector<DetectorModel> detectors = std::vector<DetectorModel>(1);
-  double detector_threshold = 0.5;  // P(attack) above which an attack is declared
   // Which of `detectors` watches agent `index` (1-based): 0 when one
   // watches every agent, else index - 1 (std::out_of_range past the agents).
   std::size_t detector_index(int index) const;
   const DetectorModel& detector_of(int index) const { return detectors[detector_index(index)]; }
   bool detector_per_agent() const { return detectors.size() > 1; }
+  // The alarm threshold of the detector that watches agent `index`.
+  double detector_threshold(int index) const { return detector_of(index).threshold; }
   ActionScaling action_scaling;
   TrainingRecord training;
   std::string scenario_sha256;                     // of the scenario file used for training

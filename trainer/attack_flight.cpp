@@ -28,9 +28,17 @@ std::vector<nn::Detector<float>> bundle_detectors(const nn::Bundle& b) {
   return out;
 }
 
-DetectorMonitor::DetectorMonitor(const nn::Bundle& b)
-    : detectors_(bundle_detectors(b)), threshold_(b.detector_threshold) {
-  for (const nn::AgentModel& a : b.agents) of_agent_.push_back(b.detector_index(a.index));
+DetectorMonitor::DetectorMonitor(const nn::Bundle& b) : detectors_(bundle_detectors(b)) {
+  for (const nn::AgentModel& a : b.agents) {
+    of_agent_.push_back(b.detector_index(a.index));
+    threshold_.push_back(b.detector_threshold(a.index));
+  }
+}
+
+double DetectorMonitor::threshold(int agent) const {
+  if (agent < 1 || agent > static_cast<int>(threshold_.size()))
+    throw std::out_of_range("DetectorMonitor: no agent " + std::to_string(agent));
+  return threshold_[static_cast<std::size_t>(agent - 1)];
 }
 
 double DetectorMonitor::p_attack(int agent, const nn::Mat<float>& shap) {
@@ -64,11 +72,10 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
     if (o.monitor != nullptr && (!o.monitor_only_in_window || fr.attacked)) {
       fr.p_attack = o.monitor->p_attack(
           fr.agent, agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(f.data()));
-      fr.alarm = fr.p_attack > o.monitor->threshold();
+      fr.alarm = fr.p_attack > o.monitor->threshold(fr.agent);
     }
-    const bool suspect = std::isnan(o.recovery_threshold)
-                             ? fr.alarm
-                             : !std::isnan(fr.p_attack) && fr.p_attack > o.recovery_threshold;
+    const bool suspect =
+        fr.alarm && (std::isnan(o.recovery_threshold) || fr.p_attack > o.recovery_threshold);
     alarms_in_row = suspect ? alarms_in_row + 1 : 0;
     const bool band_recovers = ((o.recovery_bands >> (fr.agent - 1)) & 1u) != 0;
     if (o.recovery != Recovery::kNone && band_recovers && suspect &&

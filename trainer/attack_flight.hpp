@@ -46,12 +46,13 @@ class DetectorMonitor {
   // shap: A x F (row a = action a) of agent `agent` (1-based); an agent the
   // bundle does not have is std::out_of_range.
   double p_attack(int agent, const nn::Mat<float>& shap);
-  double threshold() const { return threshold_; }
+  // The alarm threshold of the detector that watches `agent`.
+  double threshold(int agent) const;
 
  private:
   std::vector<nn::Detector<float>> detectors_;
   std::vector<std::size_t> of_agent_;  // [k - 1]: the detector that watches agent k
-  double threshold_;
+  std::vector<double> threshold_;      // [k - 1]: agent k's detector's
   nn::Detector<float>::Pass pass_;
   nn::Mat<float> column_;
 };
@@ -86,8 +87,9 @@ struct LoopOptions {
   // The agent bands (bit k - 1: agent k) in which an alarm makes the
   // executive distrust the camera; elsewhere the agents fly on.
   unsigned recovery_bands = 0b111;
-  // P(attack) above which the executive counts an alarm (NaN: the
-  // detector's own threshold, which FrameRecord::alarm always uses).
+  // The executive counts an alarm (FrameRecord::alarm, at the agent's
+  // detector threshold) only when P(attack) is above this floor too (NaN:
+  // no floor).
   double recovery_threshold = std::numeric_limits<double>::quiet_NaN();
   // kDeadReckoning: the filter (it also runs, unused, under the other modes
   // when given) and the law flown on its estimate.

@@ -1,6 +1,7 @@
 #include "trainer/detector_training.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -218,11 +219,18 @@ nlohmann::json BinaryMetrics::to_json() const {
 
 BinaryMetrics binary_metrics(const std::vector<float>& p, const std::vector<float>& y,
                              double threshold) {
+  return binary_metrics(p, y, std::vector<double>(p.size(), threshold));
+}
+
+BinaryMetrics binary_metrics(const std::vector<float>& p, const std::vector<float>& y,
+                             const std::vector<double>& thresholds) {
+  if (y.size() != p.size() || thresholds.size() != p.size())
+    throw std::invalid_argument("binary_metrics: p, y and thresholds differ in length");
   BinaryMetrics m;
   m.n = static_cast<int>(p.size());
   double pos = 0, neg = 0, tp = 0, fp = 0, correct = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const bool alarm = p[i] > threshold, attack = y[i] > 0.5f;
+    const bool alarm = p[i] > thresholds[i], attack = y[i] > 0.5f;
     (attack ? pos : neg) += 1;
     if (alarm && attack) ++tp;
     if (alarm && !attack) ++fp;
@@ -280,17 +288,20 @@ double threshold_for_false_alarms(const std::vector<float>& negatives, double fa
 
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
-                      const std::map<std::string, double>& figures, double threshold) {
+                      const std::map<std::string, double>& figures,
+                      const std::vector<double>& thresholds) {
   nn::Bundle b = nn::read_bundle(bundle_dir);
   if (nets.size() != 1 && nets.size() != b.agents.size())
     throw std::invalid_argument("export_detectors: one detector, or one per agent");
+  if (!thresholds.empty() && thresholds.size() != nets.size())
+    throw std::invalid_argument("export_detectors: one threshold per detector");
   b.detectors.clear();
   for (std::size_t k = 0; k < nets.size(); ++k) {
     const std::string name = nn::detector_name(k, nets.size());
-    b.detectors.push_back({name + ".onnx", nn::detector_graph(nets[k], name)});
+    b.detectors.push_back({name + ".onnx", nn::detector_graph(nets[k], name),
+                           thresholds.empty() ? 0.5 : thresholds[k]});
   }
   for (const auto& [k, v] : figures) b.training.evaluation[k] = v;
-  if (!std::isnan(threshold)) b.detector_threshold = threshold;
   const std::filesystem::path dir = std::filesystem::absolute(bundle_dir).lexically_normal();
   const std::filesystem::path fresh = dir.string() + ".new", old = dir.string() + ".old";
   std::filesystem::remove_all(fresh);
@@ -351,6 +362,10 @@ Trained train_one(const ShapDataset& d, const Split& s, DetectorInput input,
   return t;
 }
 
+struct Watched {
+  std::vector<float> p_val, y_val, p_test, y_test;
+};
+
 nlohmann::json fit_json(const DetectorFit& f) {
   return {{"epochs", f.epochs},           {"best_epoch", f.best_epoch},
           {"stopped", f.stopped},         {"best_validation_loss", f.best_val_loss},
@@ -407,6 +422,14 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
         {"fit", fit_json(t.fit)}};
   };
 
+  // A detector's frames its threshold is read on (validation) and judged on
+  // (the paper's test: clean and attacked).
+  auto watch_of = [&](const Split& s, const Trained& t) {
+    Watched w{t.p_val, detector_labels(d, s.val), {}, {}};
+    append_paper_test(d, s, t, w.p_test, w.y_test);
+    return w;
+  };
+
   // One detector for all agents.
   spdlog::info("detector: shared, SHAP input");
   const Split all = split_rows(d, sc.detector.validation_fraction, sc.detector.seed, 0);
@@ -415,6 +438,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
 
   // One per agent, each with a third of the time; judged on the pooled frames.
   std::vector<float> pooled_val, y_val, pooled_test, y_test;
+  std::vector<Watched> agent_watch;
   nlohmann::json per_agent = nlohmann::json::object();
   std::vector<nn::Detector<float>> per_agent_nets;
   DetectorTrainOptions oa = o;
@@ -429,10 +453,12 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
     const Trained t = train_one(d, s, DetectorInput::kShap, bundle.arch, oa);
     per_agent[fmt::format("agent{}", m.index)] = metrics(t, s);
     pooled_val.insert(pooled_val.end(), t.p_val.begin(), t.p_val.end());
-    const auto yv = detector_labels(d, s.val);
-    y_val.insert(y_val.end(), yv.begin(), yv.end());
+    agent_watch.push_back(watch_of(s, t));
+    const Watched& w = agent_watch.back();
+    y_val.insert(y_val.end(), w.y_val.begin(), w.y_val.end());
     // The test figure is on clean and attacked frames, as the shared one's.
-    append_paper_test(d, s, t, pooled_test, y_test);
+    pooled_test.insert(pooled_test.end(), w.p_test.begin(), w.p_test.end());
+    y_test.insert(y_test.end(), w.y_test.begin(), w.y_test.end());
     per_agent_nets.push_back(t.fit.net);
   }
   per_agent["pooled_validation"] = binary_metrics(pooled_val, y_val, thr).to_json();
@@ -469,30 +495,43 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
               : agents_win ? std::string("one detector per agent validates better")
                            : std::string("one detector per agent does not validate better than "
                                          "one for all agents")}};
-  // The exported threshold: a false-alarm budget on the chosen kind's
-  // validation negatives (clean, benign and after-attack frames alike), so
-  // the test split and table6's flights stay unseen.
-  const std::vector<float>& p_val = export_agents ? pooled_val : shared.p_val;
-  const std::vector<float> y_val_exported = export_agents ? y_val : detector_labels(d, all.val);
-  std::vector<float> negatives;
-  for (std::size_t k = 0; k < p_val.size(); ++k)
-    if (y_val_exported[k] < 0.5f) negatives.push_back(p_val[k]);
-  const double alarm_thr =
-      threshold_for_false_alarms(negatives, sc.detector.threshold_false_alarms);
+  // The exported thresholds: a false-alarm budget on each exported
+  // detector's own validation negatives (clean, benign and after-attack
+  // frames alike), so the test split and table6's flights stay unseen. Each
+  // detector gets its own: at one shared threshold agent 3's in-loop false
+  // alarms ran several times agents 1 and 2's (docs/attacks-and-detector.md).
+  const std::vector<Watched>& exported_watch =
+      export_agents ? agent_watch : std::vector<Watched>{watch_of(all, shared)};
+  std::vector<double> alarm_thr;
+  std::vector<float> p_val, y_val_exported, p_test, y_test_exported;
+  std::vector<double> thr_val, thr_test;
+  nlohmann::json per_detector = nlohmann::json::array();
+  for (const Watched& w : exported_watch) {
+    std::vector<float> negatives;
+    for (std::size_t k = 0; k < w.p_val.size(); ++k)
+      if (w.y_val[k] < 0.5f) negatives.push_back(w.p_val[k]);
+    const double t = threshold_for_false_alarms(negatives, sc.detector.threshold_false_alarms);
+    alarm_thr.push_back(t);
+    per_detector.push_back({{"threshold", t},
+                            {"validation_negatives", negatives.size()},
+                            {"validation", binary_metrics(w.p_val, w.y_val, t).to_json()}});
+    p_val.insert(p_val.end(), w.p_val.begin(), w.p_val.end());
+    y_val_exported.insert(y_val_exported.end(), w.y_val.begin(), w.y_val.end());
+    thr_val.insert(thr_val.end(), w.p_val.size(), t);
+    p_test.insert(p_test.end(), w.p_test.begin(), w.p_test.end());
+    y_test_exported.insert(y_test_exported.end(), w.y_test.begin(), w.y_test.end());
+    thr_test.insert(thr_test.end(), w.p_test.size(), t);
+  }
   nlohmann::json thr_j = {
       {"exported", alarm_thr},
       {"false_alarm_budget", sc.detector.threshold_false_alarms},
       {"rule", sc.detector.threshold_false_alarms > 0
-                   ? "P(attack) above which at most the budget of the validation negatives lie"
+                   ? "per detector, P(attack) above which at most the budget of its validation "
+                     "negatives lie"
                    : "the sigmoid's midpoint"},
-      {"validation", binary_metrics(p_val, y_val_exported, alarm_thr).to_json()}};
-  if (export_agents) {
-    thr_j["test"] = binary_metrics(pooled_test, y_test, alarm_thr).to_json();
-  } else {
-    std::vector<float> p, y;
-    append_paper_test(d, all, shared, p, y);
-    thr_j["test"] = binary_metrics(p, y, alarm_thr).to_json();
-  }
+      {"per_detector", per_detector},
+      {"validation", binary_metrics(p_val, y_val_exported, thr_val).to_json()},
+      {"test", binary_metrics(p_test, y_test_exported, thr_test).to_json()}};
   report["exported_threshold"] = thr_j;
   const nlohmann::json& exported = export_agents ? per_agent : report["shared"];
   const char* test_key = export_agents ? "pooled_test" : "test";
@@ -517,13 +556,13 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   write_file_atomic(data_dir / "detector_report.json", report.dump(2) + "\n");
   spdlog::info(
       "detector: shared test accuracy {:.2f}% (train {:.2f}%), AUROC {:.4f}; per agent {:.2f}%; "
-      "raw features {:.2f}%; exported {}, threshold {:.4f}",
+      "raw features {:.2f}%; exported {}, thresholds {:.4f}",
       100 * report["shared"]["test"]["accuracy"].get<double>(),
       100 * report["shared"]["train"]["accuracy"].get<double>(),
       report["shared"]["test"]["auroc"].get<double>(),
       complete ? 100 * per_agent["pooled_test"]["accuracy"].get<double>() : 0.0,
       100 * report["raw_features"]["test"]["accuracy"].get<double>(),
-      report["choice"]["exported"].get<std::string>(), alarm_thr);
+      report["choice"]["exported"].get<std::string>(), fmt::join(alarm_thr, " / "));
   return report;
 }
 

@@ -72,6 +72,10 @@ struct BinaryMetrics {
 };
 BinaryMetrics binary_metrics(const std::vector<float>& p, const std::vector<float>& y,
                              double threshold);
+// The same with frame i judged at thresholds[i] (each frame at the threshold
+// of the detector that saw it); the ROC figures do not depend on it.
+BinaryMetrics binary_metrics(const std::vector<float>& p, const std::vector<float>& y,
+                             const std::vector<double>& thresholds);
 
 // Which detectors the detector stage exports: the better on validation
 // (kAuto), or the one asked for.
@@ -90,12 +94,12 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
 
 // Replaces the bundle's detectors with `nets`: one for every agent, or
 // nets[k - 1] for agent k. Writes the new bundle next to it and swaps the
-// folders, so a reader sees the old or the new bundle, whole. A threshold
-// other than NaN replaces the bundle's alarm threshold too.
+// folders, so a reader sees the old or the new bundle, whole. thresholds[k]
+// is nets[k]'s alarm threshold; none given, each is the sigmoid's midpoint.
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
                       const std::map<std::string, double>& figures,
-                      double threshold = std::numeric_limits<double>::quiet_NaN());
+                      const std::vector<double>& thresholds = {});
 
 // The alarm threshold that lets at most `false_alarms` of the negatives'
 // P(attack) values through (p > threshold): their nearest-rank quantile

@@ -58,12 +58,18 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
     }
     (d.split[i] == kSplitTest ? test : train).push_back(i);
   }
-  const double thr = b.detector_threshold;
+  // Each frame is judged at the threshold of the detector that watches its agent.
+  auto thresholds_of = [&](const std::vector<std::size_t>& rows) {
+    std::vector<double> t;
+    for (const std::size_t i : rows) t.push_back(b.detector_threshold(d.agent[i]));
+    return t;
+  };
+  const std::vector<double> thr_train = thresholds_of(train), thr_test = thresholds_of(test);
   const std::vector<float> pt = predict_rows(b, dets, d, train);
   const std::vector<float> pe = predict_rows(b, dets, d, test);
   const std::vector<float> yt = detector_labels(d, train), ye = detector_labels(d, test);
-  const BinaryMetrics mt = binary_metrics(pt, yt, thr);
-  const BinaryMetrics me = binary_metrics(pe, ye, thr);
+  const BinaryMetrics mt = binary_metrics(pt, yt, thr_train);
+  const BinaryMetrics me = binary_metrics(pe, ye, thr_test);
   // A bundle's threshold may be a false-alarm budget (docs/attacks-and-
   // detector.md); the sigmoid's midpoint is where the three kinds compare.
   const BinaryMetrics mt_half = binary_metrics(pt, yt, 0.5);
@@ -73,7 +79,7 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
   std::map<std::string, std::pair<int, int>> by_eps, by_agent;
   for (std::size_t k = 0; k < test.size(); ++k) {
     const std::size_t i = test[k];
-    const bool ok = (pe[k] > thr) == (d.attacked[i] != 0);
+    const bool ok = (pe[k] > thr_test[k]) == (d.attacked[i] != 0);
     auto& e = by_eps[d.attacked[i] != 0 ? fmt::format("{:g}", d.eps_255[i]) : "clean"];
     e.first += ok;
     ++e.second;
@@ -83,8 +89,9 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
   }
   for (const auto& [kind, rows] : extra_test) {
     const std::vector<float> pb = predict_rows(b, dets, d, rows);
+    const std::vector<double> tb = thresholds_of(rows);
     auto& e = by_eps[clean_kind_name(kind)];
-    for (const float v : pb) e.first += v > thr ? 0 : 1;
+    for (std::size_t k = 0; k < pb.size(); ++k) e.first += pb[k] > tb[k] ? 0 : 1;
     e.second = static_cast<int>(pb.size());
   }
   auto acc = [](const std::map<std::string, std::pair<int, int>>& m) {
@@ -93,10 +100,12 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
       j[k] = {{"accuracy", static_cast<double>(v.first) / v.second}, {"n", v.second}};
     return j;
   };
+  std::vector<double> thresholds;
+  for (const nn::DetectorModel& m : b.detectors) thresholds.push_back(m.threshold);
   nlohmann::json r = {{"table", 5},
                       {"bundle", bundle_dir.string()},
                       {"data", data_dir.string()},
-                      {"threshold", thr},
+                      {"thresholds", thresholds},
                       {"detectors", b.detector_per_agent() ? "per_agent" : "shared"},
                       {"paper", {{"train_accuracy", 0.9689}, {"test_accuracy", 0.9716}}},
                       {"ours",
@@ -133,21 +142,26 @@ std::string table5_markdown(const nlohmann::json& r) {
   s += per_agent ? "The bundle's detectors: one per agent, each on its agent's frames.\n\n"
                  : "The bundle's detector: one for all agents.\n\n";
   s += "| | paper | ours |\n|---|---|---|\n";
-  const double thr = r["threshold"].get<double>();
-  const std::string at = thr == 0.5 ? "" : fmt::format(" at the bundle's threshold {:.4g}", thr);
+  const auto thr = r["thresholds"].get<std::vector<double>>();
+  const bool at_half = std::all_of(thr.begin(), thr.end(), [](double t) { return t == 0.5; });
+  std::string thr_text;
+  for (const double t : thr) thr_text += fmt::format("{}{:.4g}", thr_text.empty() ? "" : " / ", t);
+  const std::string at =
+      at_half ? ""
+              : fmt::format(" at the bundle's threshold{} {}", thr.size() > 1 ? "s" : "", thr_text);
   s += fmt::format("| training accuracy{} | 96.89 % | {} (n = {}) |\n", at,
                    pct(o["train_accuracy"].get<double>()), o["train"]["n"].get<int>());
   s += fmt::format("| test accuracy{} | 97.16 % | {} (n = {}) |\n", at,
                    pct(o["test_accuracy"].get<double>()), o["test"]["n"].get<int>());
-  if (thr != 0.5 && o.contains("test_at_half"))
+  if (!at_half && o.contains("test_at_half"))
     s += fmt::format("| training / test accuracy at 0.5 | 96.89 / 97.16 % | {} / {} |\n",
                      pct(o["train_at_half"]["accuracy"].get<double>()),
                      pct(o["test_at_half"]["accuracy"].get<double>()));
   s += fmt::format("| test AUROC | - | {:.4f} |\n", o["test"]["auroc"].get<double>());
   s += fmt::format("| test TPR at 1 % FPR | - | {} |\n",
                    pct(o["test"]["tpr_at_1pct_fpr"].get<double>()));
-  s += fmt::format("| test TPR / FPR at the threshold {:g} | - | {} / {} |\n",
-                   r["threshold"].get<double>(), pct(o["test"]["tpr"].get<double>()),
+  s += fmt::format("| test TPR / FPR at the threshold{} {} | - | {} / {} |\n",
+                   thr.size() > 1 ? "s" : "", thr_text, pct(o["test"]["tpr"].get<double>()),
                    pct(o["test"]["fpr"].get<double>()));
   if (r.contains("raw_features_test")) {
     // Both kinds as trained on this data set (the bundle holds one of them).

@@ -33,13 +33,15 @@ const std::map<double, std::pair<double, double>> kPaper = {{20, {0.0, 0.9964}},
                                                             {1, {1.0, 0.840}}};
 
 struct Tally {
-  std::vector<float> p, y;  // every monitored frame
+  std::vector<float> p, y;        // every monitored frame
+  std::vector<double> threshold;  // of the detector that saw it
   int correct = 0, frames = 0;
-  void add(const LoopResult& r) {
+  void add(const LoopResult& r, const DetectorMonitor& m) {
     for (const FrameRecord& f : r.frames) {
       if (std::isnan(f.p_attack)) continue;
       p.push_back(static_cast<float>(f.p_attack));
       y.push_back(f.attacked ? 1.0f : 0.0f);
+      threshold.push_back(m.threshold(f.agent));
       correct += f.alarm == f.attacked ? 1 : 0;
       ++frames;
     }
@@ -100,11 +102,12 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
             agent, agents.explainers.at(static_cast<std::size_t>(agent - 1)).explain(f.data()));
       });
   NavigationFilter nav(sc, env.dynamics(), nav_model);
+  // The executive counts an alarm when P(attack) is above both the agent's
+  // detector threshold and this floor (NaN: the threshold alone).
   const double recovery_threshold =
       o.recovery_false_alarms > 0
-          ? std::max(b.detector_threshold,
-                     quantile(nav_model.clean_p_attack, 1.0 - o.recovery_false_alarms))
-          : b.detector_threshold;
+          ? quantile(nav_model.clean_p_attack, 1.0 - o.recovery_false_alarms)
+          : std::numeric_limits<double>::quiet_NaN();
   spdlog::info(
       "navigation filter: vision gain {:g}, altimeter gain {:g}; recovery threshold {:.4f}",
       nav_model.gains.vision, nav_model.gains.altimeter, recovery_threshold);
@@ -200,8 +203,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         shift_fgsm += t.mean_action_shift() * t.attacked_frames();
         shift_noise += t.mean_control_shift() * t.attacked_frames();
         landed += r.landed() ? 1 : 0;
-        fgsm.add(r);
-        all_fgsm.add(r);
+        fgsm.add(r, monitor);
+        all_fgsm.add(r, monitor);
         frame_log.add("fgsm", eps_255, seed, r);
         int in_window = 0, first = -1;
         for (const FrameRecord& f : r.frames) {
@@ -252,15 +255,15 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         lo.monitor_only_in_window = true;
         lo.stop_at_step = onset + dp.attack_steps;
         const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
-        pgd.add(r);
+        pgd.add(r, monitor);
         frame_log.add("pgd", eps_255, seed, r);
         shift_pgd += t.mean_action_shift() * t.attacked_frames();
         pgd_attacked += t.attacked_frames();
       }
       progress.update(++done, fmt::format("eps {:g}/255", eps_255));
     }
-    const BinaryMetrics m = binary_metrics(fgsm.p, fgsm.y, b.detector_threshold);
-    const BinaryMetrics mp = binary_metrics(pgd.p, pgd.y, b.detector_threshold);
+    const BinaryMetrics m = binary_metrics(fgsm.p, fgsm.y, fgsm.threshold);
+    const BinaryMetrics mp = binary_metrics(pgd.p, pgd.y, pgd.threshold);
     const Summary ds = summarize(delays);
     nlohmann::json row = {
         {"eps_255", eps_255},
@@ -346,7 +349,9 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
     s_hold += r["landing_success_holding_command"].get<double>();
   }
   const double n = static_cast<double>(std::max<std::size_t>(1, rows.size()));
-  const BinaryMetrics ma = binary_metrics(all_fgsm.p, all_fgsm.y, b.detector_threshold);
+  const BinaryMetrics ma = binary_metrics(all_fgsm.p, all_fgsm.y, all_fgsm.threshold);
+  std::vector<double> thresholds;
+  for (const nn::DetectorModel& d : b.detectors) thresholds.push_back(d.threshold);
   return {{"table", 6},
           {"bundle", o.bundle_dir.string()},
           {"first_seed", o.first_seed},
@@ -358,7 +363,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
           {"recovery_false_alarms", o.recovery_false_alarms},
           {"recovery_threshold", recovery_threshold},
           {"navigation", nav_model.report},
-          {"threshold", b.detector_threshold},
+          {"thresholds", thresholds},
           {"rows", rows},
           {"average",
            {{"landing_success", s_land / n},

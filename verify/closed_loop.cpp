@@ -114,7 +114,6 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
     : env_(sc, std::move(terrain)),
       lib_(lib),
       settings_(settings),
-      threshold_(bundle.detector_threshold),
       scaling_(bundle.action_scaling),
       frame_actor_(bundle.arch.image_px),
       fgsm_(bundle.arch.image_px) {
@@ -134,6 +133,7 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
   for (const nn::DetectorModel& d : bundle.detectors) detectors_.emplace_back(d.graph, d.file);
   for (const auto& a : bundle.agents) {
     detector_of_.push_back(bundle.detector_index(a.index));
+    threshold_.push_back(bundle.detector_threshold(a.index));
     actors_.push_back(nn::actor_from_graph(a.graph, bundle.arch, a.file));
     heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
     backgrounds_.push_back(a.background);
@@ -155,7 +155,7 @@ ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vecto
     for (int i = 0; i < F; ++i) s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
   nn::Runner<double>& det = detectors_[detector_of_.at(static_cast<std::size_t>(agent - 1))];
   const double p = det.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0];
-  return {p, p > threshold_};
+  return {p, p > threshold_.at(static_cast<std::size_t>(agent - 1))};
 }
 
 EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,

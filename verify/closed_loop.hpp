@@ -93,7 +93,7 @@ class ClosedLoop {
   std::vector<nn::Runner<double>> detectors_;  // [detector_of_[k - 1]] watches agent k
   std::vector<std::size_t> detector_of_;
   std::vector<nn::Background> backgrounds_;  // agent k's DeepSHAP background
-  double threshold_;
+  std::vector<double> threshold_;            // [k - 1]: agent k's detector's alarm threshold
   nn::ActionScaling scaling_;
   trainer::FrameActor frame_actor_;
   std::vector<std::uint8_t> frame_t_, frame_prev_;

@@ -45,7 +45,11 @@ import json, sys
 m, r = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
 t = r["exported_threshold"]
 assert t["false_alarm_budget"] == 0.25 and t["exported"] != 0.5, t
-assert abs(m["detector"]["threshold"] - t["exported"]) < 1e-12, (m["detector"], t)
+# One threshold per exported detector, each read on its own validation negatives.
+assert len(m["detector"]["thresholds"]) == len(m["detector"]["files"]) == len(t["exported"]), (m, t)
+for got, want, d in zip(m["detector"]["thresholds"], t["exported"], t["per_detector"]):
+    assert abs(got - want) < 1e-12 and d["threshold"] == want, (m["detector"], t)
+    assert d["validation"]["fpr"] <= 0.25, d
 assert t["validation"]["fpr"] <= 0.25, t
 PY
 "$jezero" experiment table5 "$work/bundle-budget" --data "$work/data" --out "$work/out-budget" > "$work/t5b.txt"

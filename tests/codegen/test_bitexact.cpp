@@ -137,7 +137,7 @@ TEST(BitExact, Detector) {
       const std::int16_t p_ref = ref::detector(q, agent, s, &attack_ref);
       ASSERT_EQ(gen::detector_step(agent, s), p_ref)
           << "agent " << agent << " input " << n << "\nshap " << dump(s, N);
-      ASSERT_EQ(p_ref > gen::kAttackThresholdQ15, attack_ref);
+      ASSERT_EQ(p_ref > gen::kAttackThresholdQ15[agent - 1], attack_ref);
     }
   }
   bool attack = true;

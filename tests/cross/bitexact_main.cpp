@@ -245,7 +245,7 @@ bool detector(Fnv& out) {
     const std::int16_t p = gen::detector_step(1 + n % gen::kAgents, s);
     out.i16(p);
     ++sec.checked;
-    const bool attack = p > gen::kAttackThresholdQ15;
+    const bool attack = p > gen::kAttackThresholdQ15[n % gen::kAgents];
     if ((p != vec::kDetectorOut[2 * n] || (attack ? 1 : 0) != vec::kDetectorOut[2 * n + 1]) &&
         sec.first()) {
       Text()

@@ -41,9 +41,14 @@ class BundleTest : public ::testing::Test {
     std::ofstream(dir_ / name, std::ios::binary | std::ios::trunc) << bytes;
   }
   json manifest() { return json::parse(read(kManifestFile)); }
-  // Formats 1-3 name their one detector as detector.file.
+  // Formats 1-3 name their one detector as detector.file; formats 1-4
+  // hold one threshold for every detector.
   static json with_format(json m, int version) {
     m["format_version"] = version;
+    if (version < 5) {
+      m["detector"]["threshold"] = m["detector"]["thresholds"][0];
+      m["detector"].erase("thresholds");
+    }
     if (version < 4) {
       m["detector"]["file"] = m["detector"]["files"][0];
       m["detector"].erase("files");
@@ -86,8 +91,9 @@ TEST_F(BundleTest, RoundTrip) {
   EXPECT_EQ(b.action_scaling.thrust_z_max_n, 13258.0);
   EXPECT_EQ(b.training.seed, 5u);
   EXPECT_EQ(b.file_sha256, bundle_.file_sha256);
-  EXPECT_EQ(b.format_version, 4);
+  EXPECT_EQ(b.format_version, 5);
   ASSERT_EQ(b.detectors.size(), 1u);
+  EXPECT_EQ(b.detector_threshold(2), 0.5);
   EXPECT_FALSE(b.detector_per_agent());
   EXPECT_EQ(&b.detector_of(3), &b.detectors[0]);  // the one detector watches every agent
   EXPECT_EQ(b.agents[0].frame_gap_steps, 7);
@@ -136,6 +142,50 @@ TEST_F(BundleTest, OneDetectorPerAgentRoundTrips) {
   // The same seed draws the same agents and backgrounds as with one detector.
   EXPECT_EQ(b.agents[2].background.features, bundle_.agents[2].background.features);
   EXPECT_EQ(b.file_sha256.at("agent2.onnx"), bundle_.file_sha256.at("agent2.onnx"));
+}
+
+// Each detector carries its own alarm threshold (format 5), exact through JSON.
+TEST_F(BundleTest, OneThresholdPerDetectorRoundTrips) {
+  Bundle per = make_random_bundle(test::tiny_arch(), 5, 3, 8, {7, 1}, true);
+  const std::vector<double> t = {0.9123456789012345, 0.25, 0.999};
+  for (std::size_t k = 0; k < 3; ++k) per.detectors[k].threshold = t[k];
+  const fs::path dir = dir_ / "thresholds";
+  write_bundle(dir, per);
+  const Bundle b = read_bundle(dir);
+  for (int k = 1; k <= 3; ++k)
+    EXPECT_EQ(b.detector_threshold(k), t[static_cast<std::size_t>(k - 1)]) << "agent " << k;
+  per.detectors[1].threshold = 1.0;
+  EXPECT_THROW(write_bundle(dir_ / "bad", per), std::invalid_argument);
+}
+
+TEST_F(BundleTest, FormatFourHoldsOneThresholdForEveryDetector) {
+  Bundle per = make_random_bundle(test::tiny_arch(), 5, 3, 8, {7, 1}, true);
+  const fs::path dir = dir_ / "format4";
+  write_bundle(dir, per);
+  std::ifstream in(dir / kManifestFile);
+  json m = with_format(json::parse(in), 4);
+  m["detector"]["threshold"] = 0.8;
+  std::ofstream(dir / kManifestFile, std::ios::trunc) << m.dump(2);
+  const Bundle b = read_bundle(dir);
+  EXPECT_EQ(b.format_version, 4);
+  for (int k = 1; k <= 3; ++k) EXPECT_EQ(b.detector_threshold(k), 0.8) << "agent " << k;
+}
+
+TEST_F(BundleTest, ThresholdsAreOnePerDetectorInTheOpenInterval) {
+  json m = manifest();
+  m["detector"]["thresholds"] = {0.5, 0.5};
+  set_manifest(m);
+  std::string e = error();
+  EXPECT_NE(e.find("detector.thresholds"), std::string::npos) << e;
+  EXPECT_NE(e.find("one per detector file"), std::string::npos) << e;
+  m["detector"]["thresholds"] = {1.0};
+  set_manifest(m);
+  e = error();
+  EXPECT_NE(e.find("detector.thresholds[0]"), std::string::npos) << e;
+  EXPECT_NE(e.find("(0, 1)"), std::string::npos) << e;
+  m["detector"]["thresholds"] = {"high"};
+  set_manifest(m);
+  EXPECT_NE(error().find("detector.thresholds[0]"), std::string::npos);
 }
 
 TEST_F(BundleTest, DetectorCountMustBeOneOrOnePerAgent) {

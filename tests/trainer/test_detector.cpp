@@ -62,6 +62,12 @@ TEST(BinaryMetrics, HandComputed) {
   EXPECT_DOUBLE_EQ(m.fpr, 0.5);
   EXPECT_DOUBLE_EQ(m.tpr_at_1pct_fpr, 0.5);  // above 0.8 only the 0.9 positive
   const BinaryMetrics perfect = binary_metrics({0.9f, 0.7f, 0.2f}, {1, 1, 0}, 0.5);
+  // Each frame at its own detector's threshold: only the ROC stays.
+  const BinaryMetrics own =
+      binary_metrics({0.9f, 0.8f, 0.3f, 0.1f}, {1, 0, 1, 0}, {0.5, 0.85, 0.2, 0.5});
+  EXPECT_DOUBLE_EQ(own.accuracy, 1.0);
+  EXPECT_DOUBLE_EQ(own.auroc, m.auroc);
+  EXPECT_THROW(binary_metrics({0.9f}, {1}, std::vector<double>{0.5, 0.5}), std::invalid_argument);
   EXPECT_DOUBLE_EQ(perfect.auroc, 1.0);
   EXPECT_DOUBLE_EQ(perfect.tpr_at_1pct_fpr, 1.0);
   EXPECT_DOUBLE_EQ(perfect.accuracy, 1.0);
@@ -296,12 +302,14 @@ TEST(DetectorExport, OnePerAgentAndBackToOneForAll) {
     nets.emplace_back(arch);
     nets.back().init(rng);
   }
-  export_detectors(dir, nets, {});
+  EXPECT_THROW(export_detectors(dir, nets, {}, {0.6, 0.7}), std::invalid_argument);
+  export_detectors(dir, nets, {}, {0.6, 0.7, 0.8});
   nn::Bundle r = nn::read_bundle(dir);
   ASSERT_TRUE(r.detector_per_agent());
   for (int k = 1; k <= 3; ++k) {
     const nn::DetectorModel& d = r.detector_of(k);
     EXPECT_EQ(d.file, "detector" + std::to_string(k) + ".onnx");
+    EXPECT_DOUBLE_EQ(d.threshold, 0.5 + 0.1 * k);
     EXPECT_EQ(nn::detector_from_graph(d.graph, r.arch, d.file).lstm.W,
               nets[static_cast<std::size_t>(k - 1)].lstm.W);
   }
@@ -311,6 +319,7 @@ TEST(DetectorExport, OnePerAgentAndBackToOneForAll) {
   r = nn::read_bundle(dir);
   EXPECT_FALSE(r.detector_per_agent());
   EXPECT_EQ(nn::detector_from_graph(r.detector_of(3).graph, r.arch, "x").lstm.W, nets[1].lstm.W);
+  EXPECT_EQ(r.detector_threshold(3), 0.5);  // none given: the sigmoid's midpoint
   EXPECT_FALSE(std::filesystem::exists(dir / "detector2.onnx"));
   EXPECT_TRUE(std::filesystem::exists(dir / "detector.onnx"));
 }

@@ -211,7 +211,8 @@ TEST(FlightLibrary, DlopenedGoldenMatchesStaticBuild) {
   EXPECT_EQ(c.agents, gen::kAgents);
   EXPECT_EQ(c.features_frac[0], gen::kFeaturesFrac[0]);
   EXPECT_EQ(c.shap_frac, gen::kShapFrac);
-  EXPECT_EQ(c.attack_threshold_q15, gen::kAttackThresholdQ15);
+  for (int k = 0; k < gen::kAgents; ++k)
+    EXPECT_EQ(c.attack_threshold_q15[k], gen::kAttackThresholdQ15[k]) << "agent " << k + 1;
   EXPECT_EQ(c.thrust_z_max_n, gen::kThrustZMaxN);
   for (int alt : {-5, 2999, 3000, 39999, 40000, 100000}) {
     EXPECT_EQ(lib.select_agent(alt), gen::select_agent(alt)) << alt;

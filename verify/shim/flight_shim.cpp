@@ -43,7 +43,8 @@ JEZERO_SHIM_EXPORT void jezero_shim_constants(s::FlightConstants* out) {
   out->actions_frac = g::kActionsFrac;
   out->shap_frac = g::kShapFrac;
   out->attack_frac = g::kAttackFrac;
-  out->attack_threshold_q15 = g::kAttackThresholdQ15;
+  for (int k = 0; k < s::kMaxAgents; ++k)
+    out->attack_threshold_q15[k] = k < g::kAgents ? g::kAttackThresholdQ15[k] : int16_t{0};
   out->thrust_xy_max_n = g::kThrustXyMaxN;
   out->thrust_z_max_n = g::kThrustZMaxN;
   out->gnc_arena_bytes = g::kGncArenaBytes;

@@ -10,7 +10,7 @@
 
 namespace jezero::verify::shim {
 
-inline constexpr int32_t kShimAbiVersion = 2;
+inline constexpr int32_t kShimAbiVersion = 3;
 inline constexpr int kMaxAgents = 8;
 
 struct FlightConstants {
@@ -19,8 +19,8 @@ struct FlightConstants {
   int32_t background[kMaxAgents];     // DeepSHAP background samples of agent k
   int32_t features_frac[kMaxAgents];  // agent k's features are Q(features_frac[k-1])
   int32_t actions_frac, shap_frac, attack_frac;
-  int16_t attack_threshold_q15;
-  double thrust_xy_max_n, thrust_z_max_n;  // N
+  int16_t attack_threshold_q15[kMaxAgents];  // agent k's monitor: attack when P > [k-1]
+  double thrust_xy_max_n, thrust_z_max_n;    // N
   int32_t gnc_arena_bytes, monitor_arena_bytes;
 };
 

@@ -96,8 +96,10 @@ int32_t monitor_step(int32_t agent, const int16_t features[kFeatures],
                      bool* attack) {
   const int32_t status = shap_step(agent, features, shap_out);
   const int16_t p = status == 0 ? detector_step(agent, shap_out) : int16_t{0};
+  // A bad agent reads agent 1's threshold, which p = 0 never exceeds.
+  const int32_t k = status == 0 ? agent - 1 : 0;
   *p_attack_q15 = p;
-  *attack = p > kAttackThresholdQ15;
+  *attack = p > kAttackThresholdQ15[k];
   return status;
 }
 

@@ -26,7 +26,9 @@ inline constexpr int kFeaturesFrac[kAgents] = {16, 16, 16};  // features of agen
 inline constexpr int kActionsFrac = 15;                   // actions in [-1, 1] at Q15
 inline constexpr int kShapFrac = 24;                       // SHAP values at Q(kShapFrac)
 inline constexpr int kAttackFrac = 15;                    // P(attack) at Q15
-inline constexpr int16_t kAttackThresholdQ15 = 16384;
+// Agent k's monitor declares an attack when P(attack) > kAttackThresholdQ15[k-1]
+// (the threshold of the detector that watches it).
+inline constexpr int16_t kAttackThresholdQ15[kAgents] = {16384, 16384, 16384};
 inline constexpr double kThrustXyMaxN = 4000;              // N: Fx = a0 / 2^15 * kThrustXyMaxN
 inline constexpr double kThrustZMaxN = 13258;              // N: Fz = (a2 / 2^15 + 1) / 2 * kThrustZMaxN
 // Static working memory (bytes) the two tasks use, declared in jezero_flight.cpp.
