@@ -484,6 +484,10 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "// Agent k's monitor declares an attack when P(attack) > kAttackThresholdQ15[k-1]\n"
       "// (the threshold of the detector that watches it).\n"
       "inline constexpr int16_t kAttackThresholdQ15[kAgents] = {{{}}};\n"
+      "// The executive alarms on an exponential average of P(attack), the newest\n"
+      "// frame weighted kAlarmWeightQ15 / 2^15 (32768: the frame's own P;\n"
+      "// target/alarm_filter.hpp).\n"
+      "inline constexpr int32_t kAlarmWeightQ15 = {};\n"
       "inline constexpr double kThrustXyMaxN = {};              // N: Fx = a0 / 2^15 * "
       "kThrustXyMaxN\n"
       "inline constexpr double kThrustZMaxN = {};              // N: Fz = (a2 / 2^15 + 1) / 2 * "
@@ -515,7 +519,7 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures]);\n\n"
       "}}  // namespace jezero::generated\n",
       q.px, q.px * q.px * q.channels, q.features, q.actions, q.agents.size(), nbg, gaps,
-      max_gap + 1, ff, q.shap_frac, thr, q.thrust_xy_max_n, q.thrust_z_max_n,
+      max_gap + 1, ff, q.shap_frac, thr, q.alarm_weight_q15, q.thrust_xy_max_n, q.thrust_z_max_n,
       2 * e.gnc.words + 4 * wide_words(q),
       2 * e.monitor.words + 4 * wide_words(q) + 8 * q.actions * q.features);
   return s;

@@ -134,7 +134,8 @@ struct QFlight {
   std::vector<QAgent> agents;
   int shap_frac = 0;  // format of the SHAP values (and the detector input)
   TensorInfo shap_info;
-  std::vector<QDetector> detectors;  // one for every agent, or one per agent
+  std::vector<QDetector> detectors;       // one for every agent, or one per agent
+  std::int32_t alarm_weight_q15 = 32768;  // the executive's alarm average: newest frame's weight
   const QDetector& detector_of(const QAgent& a) const {
     return detectors.at(static_cast<std::size_t>(a.detector));
   }

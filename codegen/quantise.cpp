@@ -600,6 +600,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
   q.shap_info = info("shap", q.actions * q.features, q.shap_frac, shap_max,
                      std::numeric_limits<double>::quiet_NaN());
 
+  q.alarm_weight_q15 = static_cast<std::int32_t>(std::lround(b.alarm_average_weight * 32768.0));
   // Detectors: one for every agent, or agent k's own, each calibrated on
   // the SHAP matrices of the agents it watches.
   for (QAgent& a : q.agents) a.detector = static_cast<int>(b.detector_index(a.index));

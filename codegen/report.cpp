@@ -282,6 +282,10 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
     s += "\n";
     ts.insert(ts.end(), d.tensors.begin(), d.tensors.end());
   }
+  s += fmt::format(
+      "The executive alarms on an exponential average of P(attack), the newest frame weighted "
+      "{} / 32768 (target/alarm_filter.hpp{}).\n\n",
+      q.alarm_weight_q15, q.alarm_weight_q15 == 32768 ? ": no averaging" : "");
   tensor_table(s, ts);
   return s;
 }

@@ -222,6 +222,8 @@ void write_bundle(const fs::path& dir, Bundle& b) {
       throw std::invalid_argument("write_bundle: file name " + d.file + " used twice");
     if (!(d.threshold > 0.0 && d.threshold < 1.0))
       throw std::invalid_argument("write_bundle: detector " + d.file + " threshold not in (0, 1)");
+    if (!(b.alarm_average_weight >= 1.0 / 32768.0 && b.alarm_average_weight <= 1.0))
+      throw std::invalid_argument("write_bundle: alarm_average_weight not in [1/32768, 1]");
     detector_files.push_back(d.file);
     thresholds.push_back(d.threshold);
   }
@@ -270,7 +272,8 @@ void write_bundle(const fs::path& dir, Bundle& b) {
               {"per_agent", b.detector_per_agent()},
               {"input", kShapInput},
               {"output", kAttackProb},
-              {"thresholds", thresholds}}},
+              {"thresholds", thresholds},
+              {"alarm_average_weight", b.alarm_average_weight}}},
             {"training",
              {{"command", b.training.command},
               {"seed", b.training.seed},
@@ -440,6 +443,13 @@ Bundle read_bundle(const fs::path& dir) {
   } else {
     thresholds.assign(det_files.size(),
                       r.get<double>(det, "threshold", "detector.", "a number in (0, 1)"));
+  }
+  if (b.format_version >= 6) {
+    b.alarm_average_weight =
+        r.get<double>(det, "alarm_average_weight", "detector.", "a number in [1/32768, 1]");
+    // The flight code holds it at Q15: at least one LSB.
+    if (!(b.alarm_average_weight >= 1.0 / 32768.0 && b.alarm_average_weight <= 1.0))
+      r.fail("detector.alarm_average_weight", "expected a number in [1/32768, 1]");
   }
   for (std::size_t i = 0; i < thresholds.size(); ++i)
     if (!(thresholds[i] > 0.0 && thresholds[i] < 1.0))

@@ -20,7 +20,7 @@
 
 namespace jezero::nn {
 
-inline constexpr int kBundleFormatVersion = 5;
+inline constexpr int kBundleFormatVersion = 6;
 // Largest frame gap an agent may have (sim::kMaxFrameGapSteps is the same).
 inline constexpr int kMaxFrameGapSteps = 50;
 // Oldest format read_bundle accepts (1: one background for all agents).
@@ -85,6 +85,10 @@ struct Bundle {
   std::size_t detector_index(int index) const;
   const DetectorModel& detector_of(int index) const { return detectors[detector_index(index)]; }
   bool detector_per_agent() const { return detectors.size() > 1; }
+  // The executive alarms when an exponential average of P(attack) is above
+  // the agent's detector's threshold; this is the newest frame's weight in
+  // (0, 1] (1: no averaging, the frame's own P; format 6, before always 1).
+  double alarm_average_weight = 1.0;
   // The alarm threshold of the detector that watches agent `index`.
   double detector_threshold(int index) const { return detector_of(index).threshold; }
   ActionScaling action_scaling;

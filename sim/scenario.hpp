@@ -221,6 +221,9 @@ struct DetectorParams {
   // Share of the validation negatives the exported threshold lets through
   // (a false-alarm budget); 0: the sigmoid's midpoint, 0.5.
   double threshold_false_alarms{};
+  // The executive's alarm is on an exponential average of P(attack), this
+  // the newest frame's weight (1: no averaging); exported into the bundle.
+  double alarm_average_weight{};
   int recovery_hold_steps{};  // steps the executive holds its last trusted command
   int experiment_episodes{};  // per eps in table6 (paper: 30)
   int benign_episodes{};      // per benign perturbation in table6

@@ -45,6 +45,15 @@ bool MonitorTask::activate() {
   DecisionMessage& d = links_.decision.back();
   d.cycle = in.cycle;
   d.status = gen::monitor_step(in.agent, in.features, d.shap, &d.p_attack_q15, &d.attack);
+  // The decision is on the average of P, at the agent's detector's
+  // threshold; a refused agent (status != 0) leaves the average alone.
+  if (d.status == 0) {
+    d.p_average_q15 = filter_.update(d.p_attack_q15, gen::kAlarmWeightQ15);
+    d.attack = d.p_average_q15 > gen::kAttackThresholdQ15[in.agent - 1];
+  } else {
+    d.p_average_q15 = 0;
+    d.attack = false;
+  }
   last_ = d;
   links_.decision.publish();
   ++judged_;

@@ -18,6 +18,7 @@
 #include <cstdint>
 
 #include "jezero_flight.hpp"
+#include "target/alarm_filter.hpp"
 #include "target/handover.hpp"
 
 namespace jezero::target {
@@ -33,10 +34,11 @@ struct FeaturesMessage {
 
 // Monitor -> GNC: the attack decision on one FeaturesMessage.
 struct DecisionMessage {
-  std::uint32_t cycle = 0;        // GNC activation whose features were judged
-  std::int32_t status = 0;        // monitor_step's: 0, or kErrBadAgent
-  std::int16_t p_attack_q15 = 0;  // P(attack), Q15
-  bool attack = false;            // p_attack above the bundle's threshold
+  std::uint32_t cycle = 0;         // GNC activation whose features were judged
+  std::int32_t status = 0;         // monitor_step's: 0, or kErrBadAgent
+  std::int16_t p_attack_q15 = 0;   // P(attack) of this frame, Q15
+  std::int16_t p_average_q15 = 0;  // its exponential average (kAlarmWeightQ15), Q15
+  bool attack = false;             // p_average above the agent's detector's threshold
   std::int16_t shap[gen::kActions * gen::kFeatures] = {};  // Q(kShapFrac), for telemetry
 };
 
@@ -104,9 +106,12 @@ class MonitorTask {
   // Cycles the GNC task ran that the monitor never judged (it fell behind).
   std::uint32_t skipped() const { return skipped_; }
   const DecisionMessage& last() const { return last_; }
+  // Harness support: a new descent (the alarm average starts again).
+  void restart() { filter_.reset(); }
 
  private:
   Links& links_;
+  AlarmFilter filter_{};
   DecisionMessage last_{};
   std::uint32_t last_cycle_ = 0;
   std::uint32_t judged_ = 0, idle_ = 0, skipped_ = 0;

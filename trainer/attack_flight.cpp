@@ -28,7 +28,8 @@ std::vector<nn::Detector<float>> bundle_detectors(const nn::Bundle& b) {
   return out;
 }
 
-DetectorMonitor::DetectorMonitor(const nn::Bundle& b) : detectors_(bundle_detectors(b)) {
+DetectorMonitor::DetectorMonitor(const nn::Bundle& b)
+    : detectors_(bundle_detectors(b)), alarm_weight_(b.alarm_average_weight) {
   for (const nn::AgentModel& a : b.agents) {
     of_agent_.push_back(b.detector_index(a.index));
     threshold_.push_back(b.detector_threshold(a.index));
@@ -62,6 +63,8 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
   Eigen::Vector3d trusted = Eigen::Vector3d::Zero();
   bool have_trusted = false;
   int distrust_left = 0, alarms_in_row = 0;
+  // The executive's average of P (target/alarm_filter.hpp), from the first monitored frame.
+  double p_average = std::numeric_limits<double>::quiet_NaN();
   while (!env.done() && (o.stop_at_step < 0 || env.steps() < o.stop_at_step)) {
     FrameRecord fr;
     fr.step = env.steps();
@@ -72,10 +75,14 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
     if (o.monitor != nullptr && (!o.monitor_only_in_window || fr.attacked)) {
       fr.p_attack = o.monitor->p_attack(
           fr.agent, agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(f.data()));
-      fr.alarm = fr.p_attack > o.monitor->threshold(fr.agent);
+      p_average = std::isnan(p_average)
+                      ? fr.p_attack
+                      : p_average + o.monitor->alarm_weight() * (fr.p_attack - p_average);
+      fr.p_average = p_average;
+      fr.alarm = p_average > o.monitor->threshold(fr.agent);
     }
     const bool suspect =
-        fr.alarm && (std::isnan(o.recovery_threshold) || fr.p_attack > o.recovery_threshold);
+        fr.alarm && (std::isnan(o.recovery_threshold) || fr.p_average > o.recovery_threshold);
     alarms_in_row = suspect ? alarms_in_row + 1 : 0;
     const bool band_recovers = ((o.recovery_bands >> (fr.agent - 1)) & 1u) != 0;
     if (o.recovery != Recovery::kNone && band_recovers && suspect &&

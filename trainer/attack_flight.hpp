@@ -48,11 +48,15 @@ class DetectorMonitor {
   double p_attack(int agent, const nn::Mat<float>& shap);
   // The alarm threshold of the detector that watches `agent`.
   double threshold(int agent) const;
+  // The executive alarms on an exponential average of P, the newest
+  // frame's weight this (the bundle's alarm_average_weight; 1: none).
+  double alarm_weight() const { return alarm_weight_; }
 
  private:
   std::vector<nn::Detector<float>> detectors_;
   std::vector<std::size_t> of_agent_;  // [k - 1]: the detector that watches agent k
   std::vector<double> threshold_;      // [k - 1]: agent k's detector's
+  double alarm_weight_ = 1.0;
   nn::Detector<float>::Pass pass_;
   nn::Mat<float> column_;
 };
@@ -62,6 +66,9 @@ struct FrameRecord {
   int agent = 1;
   bool attacked = false;                                       // inside the tamper's window
   double p_attack = std::numeric_limits<double>::quiet_NaN();  // NaN without a detector
+  // The average of p_attack over this flight's monitored frames
+  // (DetectorMonitor::alarm_weight), which the alarm compares.
+  double p_average = std::numeric_limits<double>::quiet_NaN();
   bool alarm = false;
   bool distrusted = false;      // the executive flew its recovery command
   std::vector<float> features;  // when keep_features

@@ -289,7 +289,7 @@ double threshold_for_false_alarms(const std::vector<float>& negatives, double fa
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
                       const std::map<std::string, double>& figures,
-                      const std::vector<double>& thresholds) {
+                      const std::vector<double>& thresholds, double alarm_average_weight) {
   nn::Bundle b = nn::read_bundle(bundle_dir);
   if (nets.size() != 1 && nets.size() != b.agents.size())
     throw std::invalid_argument("export_detectors: one detector, or one per agent");
@@ -302,6 +302,7 @@ void export_detectors(const std::filesystem::path& bundle_dir,
                            thresholds.empty() ? 0.5 : thresholds[k]});
   }
   for (const auto& [k, v] : figures) b.training.evaluation[k] = v;
+  b.alarm_average_weight = alarm_average_weight;
   const std::filesystem::path dir = std::filesystem::absolute(bundle_dir).lexically_normal();
   const std::filesystem::path fresh = dir.string() + ".new", old = dir.string() + ".old";
   std::filesystem::remove_all(fresh);
@@ -530,6 +531,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
                      "negatives lie"
                    : "the sigmoid's midpoint"},
       {"per_detector", per_detector},
+      {"alarm_average_weight", sc.detector.alarm_average_weight},
       {"validation", binary_metrics(p_val, y_val_exported, thr_val).to_json()},
       {"test", binary_metrics(p_test, y_test_exported, thr_test).to_json()}};
   report["exported_threshold"] = thr_j;
@@ -552,7 +554,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
                     {"detector_test_accuracy_at_threshold", thr_j["test"]["accuracy"]},
                     {"detector_test_fpr_at_threshold", thr_j["test"]["fpr"]},
                     {"detector_test_auroc", exported[test_key]["auroc"]}},
-                   alarm_thr);
+                   alarm_thr, sc.detector.alarm_average_weight);
   write_file_atomic(data_dir / "detector_report.json", report.dump(2) + "\n");
   spdlog::info(
       "detector: shared test accuracy {:.2f}% (train {:.2f}%), AUROC {:.4f}; per agent {:.2f}%; "

@@ -96,10 +96,12 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
 // nets[k - 1] for agent k. Writes the new bundle next to it and swaps the
 // folders, so a reader sees the old or the new bundle, whole. thresholds[k]
 // is nets[k]'s alarm threshold; none given, each is the sigmoid's midpoint.
+// alarm_average_weight: the executive's average of P (nn::Bundle's).
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
                       const std::map<std::string, double>& figures,
-                      const std::vector<double>& thresholds = {});
+                      const std::vector<double>& thresholds = {},
+                      double alarm_average_weight = 1.0);
 
 // The alarm threshold that lets at most `false_alarms` of the negatives'
 // P(attack) values through (p > threshold): their nearest-rank quantile

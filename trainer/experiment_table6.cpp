@@ -39,7 +39,7 @@ struct Tally {
   void add(const LoopResult& r, const DetectorMonitor& m) {
     for (const FrameRecord& f : r.frames) {
       if (std::isnan(f.p_attack)) continue;
-      p.push_back(static_cast<float>(f.p_attack));
+      p.push_back(static_cast<float>(f.p_average));  // what the alarm compares
       y.push_back(f.attacked ? 1.0f : 0.0f);
       threshold.push_back(m.threshold(f.agent));
       correct += f.alarm == f.attacked ? 1 : 0;

@@ -12,6 +12,7 @@
 #include "nn/deepshap.hpp"
 #include "nn/export.hpp"
 #include "nn/frame_input.hpp"
+#include "target/alarm_filter.hpp"
 #include "verify/camera_frame.hpp"
 
 namespace jezero::verify {
@@ -134,6 +135,7 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
   for (const auto& a : bundle.agents) {
     detector_of_.push_back(bundle.detector_index(a.index));
     threshold_.push_back(bundle.detector_threshold(a.index));
+    alarm_weight_ = bundle.alarm_average_weight;
     actors_.push_back(nn::actor_from_graph(a.graph, bundle.arch, a.file));
     heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
     backgrounds_.push_back(a.background);
@@ -158,6 +160,11 @@ ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vecto
   return {p, p > threshold_.at(static_cast<std::size_t>(agent - 1))};
 }
 
+bool ClosedLoop::FloatAlarm::update(double p, double weight, double threshold) {
+  average = std::isnan(average) ? p : average + weight * (p - average);
+  return average > threshold;
+}
+
 EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
                               const Attack& attack) {
   EpisodeResult r;
@@ -172,6 +179,11 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
   const double action_one = std::ldexp(1.0, lib_.constants().actions_frac);
   const double p_one = std::ldexp(1.0, lib_.constants().attack_frac);
   StepTally& t = r.tally;
+  // The executive's decision on both sides: the average of P from this
+  // descent's first judged step, at the agent's detector's threshold.
+  target::AlarmFilter fixed_alarm;
+  FloatAlarm float_alarm;
+  const shim::FlightConstants& c = lib_.constants();
   while (!env_.done()) {
     copy_frame(env_.observation().current, frame_t_);
     copy_frame(env_.observation().previous, frame_prev_);
@@ -190,11 +202,15 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
                       features_q_.data(), actions_q_.data());
     if (env_.steps() % std::max(1, settings_.detector_every) == 0) {
       std::int16_t p_q15 = 0;
-      bool fixed_attack = false;
+      bool frame_attack = false;
       if (lib_.monitor_step(fixed_agent, features_q_.data(), shap_q_.data(), &p_q15,
-                            &fixed_attack) != 0)
+                            &frame_attack) != 0)
         throw std::runtime_error(fmt::format("monitor_step refused agent {}", fixed_agent));
-      const FloatDecision fd = float_detector(agent, frame_actor_.features());
+      const bool fixed_attack =
+          fixed_alarm.update(p_q15, c.alarm_weight_q15) > c.attack_threshold_q15[fixed_agent - 1];
+      FloatDecision fd = float_detector(agent, frame_actor_.features());
+      fd.attack = float_alarm.update(fd.p_attack, alarm_weight_,
+                                     threshold_.at(static_cast<std::size_t>(agent - 1)));
       ++t.detector_steps;
       t.detector_agree += fd.attack == fixed_attack ? 1 : 0;
       t.float_flags += fd.attack ? 1 : 0;

@@ -9,6 +9,7 @@
 // initial states.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -84,6 +85,11 @@ class ClosedLoop {
     bool attack = false;
   };
   FloatDecision float_detector(int agent, const std::vector<float>& features);
+  // The float twin of target::AlarmFilter (NaN: no frame yet this descent).
+  struct FloatAlarm {
+    double average = std::numeric_limits<double>::quiet_NaN();
+    bool update(double p, double weight, double threshold);
+  };
 
   sim::LandingEnv env_;
   const FlightLibrary& lib_;
@@ -93,7 +99,9 @@ class ClosedLoop {
   std::vector<nn::Runner<double>> detectors_;  // [detector_of_[k - 1]] watches agent k
   std::vector<std::size_t> detector_of_;
   std::vector<nn::Background> backgrounds_;  // agent k's DeepSHAP background
-  std::vector<double> threshold_;            // [k - 1]: agent k's detector's alarm threshold
+  std::vector<double> threshold_;
+  double alarm_weight_ = 1.0;  // the bundle's alarm_average_weight            // [k - 1]: agent k's
+                               // detector's alarm threshold
   nn::ActionScaling scaling_;
   trainer::FrameActor frame_actor_;
   std::vector<std::uint8_t> frame_t_, frame_prev_;

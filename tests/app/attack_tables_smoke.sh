@@ -12,7 +12,8 @@ scenario_copy tiny.toml \
     -e 's/^eps_255 = .*/eps_255 = [5.0, 20.0]/' \
     -e 's/^flights_per_chunk = .*/flights_per_chunk = 2/' \
     -e 's/^experiment_episodes = .*/experiment_episodes = 1/' \
-    -e 's/^benign_episodes = .*/benign_episodes = 1/'
+    -e 's/^benign_episodes = .*/benign_episodes = 1/' \
+    -e 's/^alarm_average_weight = .*/alarm_average_weight = 0.5/'
 
 # The random agents take frames as far apart as the scenario makes them.
 gaps=$(sed -n 's/^frame_gap_steps = \[\([0-9, ]*\)\].*/\1/p' "$work/configs/tiny.toml" | tr -d ',')
@@ -51,6 +52,8 @@ for got, want, d in zip(m["detector"]["thresholds"], t["exported"], t["per_detec
     assert abs(got - want) < 1e-12 and d["threshold"] == want, (m["detector"], t)
     assert d["validation"]["fpr"] <= 0.25, d
 assert t["validation"]["fpr"] <= 0.25, t
+# The executive's alarm average comes from the scenario into the bundle.
+assert m["detector"]["alarm_average_weight"] == t["alarm_average_weight"] == 0.5, (m, t)
 PY
 "$jezero" experiment table5 "$work/bundle-budget" --data "$work/data" --out "$work/out-budget" > "$work/t5b.txt"
 grep -q "at the bundle's threshold" "$work/t5b.txt" || { cat "$work/t5b.txt"; exit 1; }

@@ -78,6 +78,24 @@ TEST(Errors, DefaultSizeRandomBundleWithinStatedBounds) {
   }
 }
 
+// The bundle's per-detector thresholds and alarm average reach the flight
+// constants at Q15, each agent its own detector's threshold.
+TEST(Errors, ThresholdsAndAlarmWeightAtQ15) {
+  nn::ArchSpec arch;
+  nn::Bundle b = nn::make_random_bundle(arch, 4, 3, 8, {}, true);
+  b.detectors[0].threshold = 0.9;
+  b.detectors[2].threshold = 0.25;
+  b.alarm_average_weight = 0.7;
+  const Calibration cal = synthetic_calibration(arch.image_px, 2, 7);
+  QuantiseOptions opt;
+  opt.shap_frames = 1;
+  const QFlight q = quantise(b, cal.frames, opt).q;
+  EXPECT_EQ(q.detector_of(q.agents[0]).attack_threshold_q15, 29491);  // round(0.9 * 2^15)
+  EXPECT_EQ(q.detector_of(q.agents[1]).attack_threshold_q15, 16384);
+  EXPECT_EQ(q.detector_of(q.agents[2]).attack_threshold_q15, 8192);
+  EXPECT_EQ(q.alarm_weight_q15, 22938);  // round(0.7 * 2^15)
+}
+
 // 1000 equal weights are 65.536 LSB each: cumulative rounding makes them 65
 // or 66, none negative, summing to 65536, every partial sum within half an
 // LSB of the exact one (the rule before put -398 on sample 0).

@@ -45,6 +45,7 @@ class BundleTest : public ::testing::Test {
   // hold one threshold for every detector.
   static json with_format(json m, int version) {
     m["format_version"] = version;
+    if (version < 6) m["detector"].erase("alarm_average_weight");
     if (version < 5) {
       m["detector"]["threshold"] = m["detector"]["thresholds"][0];
       m["detector"].erase("thresholds");
@@ -91,7 +92,8 @@ TEST_F(BundleTest, RoundTrip) {
   EXPECT_EQ(b.action_scaling.thrust_z_max_n, 13258.0);
   EXPECT_EQ(b.training.seed, 5u);
   EXPECT_EQ(b.file_sha256, bundle_.file_sha256);
-  EXPECT_EQ(b.format_version, 5);
+  EXPECT_EQ(b.format_version, 6);
+  EXPECT_EQ(b.alarm_average_weight, 1.0);
   ASSERT_EQ(b.detectors.size(), 1u);
   EXPECT_EQ(b.detector_threshold(2), 0.5);
   EXPECT_FALSE(b.detector_per_agent());
@@ -169,6 +171,28 @@ TEST_F(BundleTest, FormatFourHoldsOneThresholdForEveryDetector) {
   const Bundle b = read_bundle(dir);
   EXPECT_EQ(b.format_version, 4);
   for (int k = 1; k <= 3; ++k) EXPECT_EQ(b.detector_threshold(k), 0.8) << "agent " << k;
+  EXPECT_EQ(b.alarm_average_weight, 1.0);
+}
+
+// Format 6: the executive's alarm average, exact through JSON; formats
+// before it alarm on each frame's own P.
+TEST_F(BundleTest, AlarmAverageWeightRoundTripsAndIsBounded) {
+  Bundle per = make_random_bundle(test::tiny_arch(), 5, 3, 8, {7, 1}, true);
+  per.alarm_average_weight = 0.3;
+  const fs::path dir = dir_ / "average";
+  write_bundle(dir, per);
+  EXPECT_EQ(read_bundle(dir).alarm_average_weight, 0.3);
+  std::ifstream in(dir / kManifestFile);
+  const json m = json::parse(in);
+  json five = with_format(m, 5);
+  std::ofstream(dir / kManifestFile, std::ios::trunc) << five.dump(2);
+  EXPECT_EQ(read_bundle(dir).alarm_average_weight, 1.0);
+  json mine = manifest();
+  mine["detector"]["alarm_average_weight"] = 1.5;
+  set_manifest(mine);
+  EXPECT_NE(error().find("detector.alarm_average_weight"), std::string::npos) << error();
+  per.alarm_average_weight = 0.0;
+  EXPECT_THROW(write_bundle(dir_ / "bad", per), std::invalid_argument);
 }
 
 TEST_F(BundleTest, ThresholdsAreOnePerDetectorInTheOpenInterval) {

@@ -106,6 +106,8 @@ TEST(Executive, TasksMatchTheGeneratedStepsAndHandOver) {
   EXPECT_EQ(gen::monitor_step(1, feat, shap, &p, &attack), 0);
   EXPECT_EQ(g_monitor.last().cycle, 1u);
   EXPECT_EQ(g_monitor.last().p_attack_q15, p);
+  // The fixture does not average (kAlarmWeightQ15 = 32768): the average is P.
+  EXPECT_EQ(g_monitor.last().p_average_q15, p);
   EXPECT_EQ(g_monitor.last().attack, attack);
   EXPECT_EQ(std::memcmp(g_monitor.last().shap, shap, sizeof shap), 0);
   EXPECT_FALSE(g_monitor.activate());  // nothing new
@@ -179,6 +181,31 @@ TEST(Executive, EachAgentGetsTheFrameItsGapAsksFor) {
   g_gnc.activate(high, c);
   gen::gnc_step(f[5], f[5], high, feat, act);
   EXPECT_EQ(std::memcmp(handed_over().features, feat, sizeof feat), 0);
+}
+
+// The alarm average: a = a + round((p - a) w, 15) from a = p, never past p;
+// w = 32768 is each frame's own P; reset() starts a new descent.
+TEST(AlarmFilter, AveragesTowardsEachFrameAndNeverPassesIt) {
+  AlarmFilter f;
+  EXPECT_EQ(f.update(30000, 16384), 30000);  // the first frame
+  EXPECT_EQ(f.update(0, 16384), 15000);
+  EXPECT_EQ(f.update(1, 16384), 7501);  // (1 - 15000) / 2 = -7499.5, half up: -7499
+  EXPECT_EQ(f.update(32767, 1), 7502);  // the least weight still moves it, rounded
+  EXPECT_EQ(f.update(9, 32768), 9);     // full weight: the frame's own P
+  f.reset();
+  EXPECT_EQ(f.update(123, 100), 123);
+  Rng rng(5);
+  AlarmFilter g;
+  std::int16_t a = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const auto p = static_cast<std::int16_t>(rng.uniform() * 32767.0);
+    const auto w = static_cast<std::int32_t>(1 + rng.uniform() * 32767.0);
+    const std::int16_t before = a;
+    a = g.update(p, w);
+    if (i == 0) continue;
+    EXPECT_GE(a, std::min(before, p));
+    EXPECT_LE(a, std::max(before, p));
+  }
 }
 
 }  // namespace

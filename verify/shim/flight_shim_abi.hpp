@@ -10,7 +10,7 @@
 
 namespace jezero::verify::shim {
 
-inline constexpr int32_t kShimAbiVersion = 3;
+inline constexpr int32_t kShimAbiVersion = 4;
 inline constexpr int kMaxAgents = 8;
 
 struct FlightConstants {
@@ -20,7 +20,8 @@ struct FlightConstants {
   int32_t features_frac[kMaxAgents];  // agent k's features are Q(features_frac[k-1])
   int32_t actions_frac, shap_frac, attack_frac;
   int16_t attack_threshold_q15[kMaxAgents];  // agent k's monitor: attack when P > [k-1]
-  double thrust_xy_max_n, thrust_z_max_n;    // N
+  int32_t alarm_weight_q15;  // the executive's alarm average (target/alarm_filter.hpp)
+  double thrust_xy_max_n, thrust_z_max_n;  // N
   int32_t gnc_arena_bytes, monitor_arena_bytes;
 };
 

@@ -29,6 +29,10 @@ inline constexpr int kAttackFrac = 15;                    // P(attack) at Q15
 // Agent k's monitor declares an attack when P(attack) > kAttackThresholdQ15[k-1]
 // (the threshold of the detector that watches it).
 inline constexpr int16_t kAttackThresholdQ15[kAgents] = {16384, 16384, 16384};
+// The executive alarms on an exponential average of P(attack), the newest
+// frame weighted kAlarmWeightQ15 / 2^15 (32768: the frame's own P;
+// target/alarm_filter.hpp).
+inline constexpr int32_t kAlarmWeightQ15 = 32768;
 inline constexpr double kThrustXyMaxN = 4000;              // N: Fx = a0 / 2^15 * kThrustXyMaxN
 inline constexpr double kThrustZMaxN = 13258;              // N: Fz = (a2 / 2^15 + 1) / 2 * kThrustZMaxN
 // Static working memory (bytes) the two tasks use, declared in jezero_flight.cpp.
