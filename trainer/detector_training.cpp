@@ -499,8 +499,8 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   // The exported thresholds: a false-alarm budget on each exported
   // detector's own validation negatives (clean, benign and after-attack
   // frames alike), so the test split and table6's flights stay unseen. Each
-  // detector gets its own: at one shared threshold agent 3's in-loop false
-  // alarms ran several times agents 1 and 2's (docs/attacks-and-detector.md).
+  // detector gets its own, so that the budget holds for each agent's frames
+  // and none borrows another's (docs/attacks-and-detector.md).
   const std::vector<Watched>& exported_watch =
       export_agents ? agent_watch : std::vector<Watched>{watch_of(all, shared)};
   std::vector<double> alarm_thr;
