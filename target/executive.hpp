@@ -106,7 +106,7 @@ class MonitorTask {
   // Cycles the GNC task ran that the monitor never judged (it fell behind).
   std::uint32_t skipped() const { return skipped_; }
   const DecisionMessage& last() const { return last_; }
-  // Harness support: a new descent (the alarm average starts again).
+  // Harness support: the next descent starts the alarm average again.
   void restart() { filter_.reset(); }
 
  private:
