@@ -85,7 +85,13 @@ class AccuracyProbe {
       for (Eigen::Index f = 0; f < F; ++f)
         x(f) = data_->raw[i * static_cast<std::size_t>(F) + static_cast<std::size_t>(f)];
       const nn::Mat<float> shap = nn::deep_shap(head, x, bg).cast<float>();
-      const bool flagged = monitor_->p_attack(agent, shap) > monitor_->threshold(agent);
+      nn::Mat<float> previous = shap;
+      if (monitor_->reads_change() && data_->has_previous) {
+        for (Eigen::Index f = 0; f < F; ++f)
+          x(f) = data_->raw_prev[i * static_cast<std::size_t>(F) + static_cast<std::size_t>(f)];
+        previous = nn::deep_shap(head, x, bg).cast<float>();
+      }
+      const bool flagged = monitor_->p_attack(agent, shap, previous) > monitor_->threshold(agent);
       correct += flagged == (data_->attacked[i] != 0);
     }
     const std::size_t n = it->second.size();

@@ -108,9 +108,12 @@ void run_explain(ExplainOptions o) {
   const nn::Mat<double> phi = nn::deep_shap(head, x, agent.background);
   const nn::Vec<double> fx = nn::head_output(head, x),
                         ef = nn::expected_output(head, agent.background);
-  // Detector on the SHAP matrix: [3, 1, F], row k = action k.
+  // Detector on the SHAP matrix: [3, 1, F], row k = action k; a detector
+  // that reads the change too gets 3 more rows, zero: one frame pair has no
+  // step before (as at a descent's first step).
   const int F = static_cast<int>(phi.cols());
-  nn::Value<double> s{{3, 1, F}, std::vector<double>(static_cast<std::size_t>(3 * F))};
+  const int steps = b.detector_steps();
+  nn::Value<double> s{{steps, 1, F}, std::vector<double>(static_cast<std::size_t>(steps * F))};
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < F; ++i) s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
   const nn::DetectorModel& det = b.detector_of(o.agent);

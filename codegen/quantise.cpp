@@ -404,6 +404,13 @@ QDetector quantise_detector(const FDetector& fd, const std::string& name, int sh
 Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibration,
                    const QuantiseOptions& opt) {
   if (calibration.empty()) throw InputError("calibration", "", "no calibration frames");
+  // The flight code's detector reads one step's SHAP matrix; the change
+  // input (bundle format 7) is measured in the trainer but not emitted yet.
+  if (b.detector_reads_change)
+    throw InputError(std::string(nn::kManifestFile), "detector.reads",
+                     "\"shap\" (the flight code generator does not emit detectors that read the "
+                     "change since the step before yet; train them with [detector] input = "
+                     "\"shap\" to generate flight code)");
   check_bands(b);
   Quantised out;
   QFlight& q = out.q;

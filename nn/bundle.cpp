@@ -224,6 +224,10 @@ void write_bundle(const fs::path& dir, Bundle& b) {
       throw std::invalid_argument("write_bundle: detector " + d.file + " threshold not in (0, 1)");
     if (!(b.alarm_average_weight >= 1.0 / 32768.0 && b.alarm_average_weight <= 1.0))
       throw std::invalid_argument("write_bundle: alarm_average_weight not in [1/32768, 1]");
+    if (d.graph.inputs.empty() || d.graph.inputs.front().shape.empty() ||
+        d.graph.inputs.front().shape.front() != b.detector_steps())
+      throw std::invalid_argument("write_bundle: detector " + d.file +
+                                  " does not read the bundle's detector_steps() rows");
     detector_files.push_back(d.file);
     thresholds.push_back(d.threshold);
   }
@@ -273,7 +277,8 @@ void write_bundle(const fs::path& dir, Bundle& b) {
               {"input", kShapInput},
               {"output", kAttackProb},
               {"thresholds", thresholds},
-              {"alarm_average_weight", b.alarm_average_weight}}},
+              {"alarm_average_weight", b.alarm_average_weight},
+              {"reads", b.detector_reads_change ? "shap_and_change" : "shap"}}},
             {"training",
              {{"command", b.training.command},
               {"seed", b.training.seed},
@@ -451,6 +456,13 @@ Bundle read_bundle(const fs::path& dir) {
     if (!(b.alarm_average_weight >= 1.0 / 32768.0 && b.alarm_average_weight <= 1.0))
       r.fail("detector.alarm_average_weight", "expected a number in [1/32768, 1]");
   }
+  if (b.format_version >= 7) {
+    const std::string reads =
+        r.get<std::string>(det, "reads", "detector.", "\"shap\" or \"shap_and_change\"");
+    if (reads != "shap" && reads != "shap_and_change")
+      r.fail("detector.reads", "expected \"shap\" or \"shap_and_change\", got \"" + reads + "\"");
+    b.detector_reads_change = reads == "shap_and_change";
+  }
   for (std::size_t i = 0; i < thresholds.size(); ++i)
     if (!(thresholds[i] > 0.0 && thresholds[i] < 1.0))
       r.fail(b.format_version >= 5 ? "detector.thresholds[" + std::to_string(i) + "]"
@@ -464,9 +476,11 @@ Bundle read_bundle(const fs::path& dir) {
     d.file = name;
     d.threshold = thresholds[k];
     d.graph = from_onnx_bytes(load(name, field), f);
-    expect_io(d.graph, f, true, kShapInput, {3, -1, F});
+    const std::int64_t steps = b.detector_steps();
+    expect_io(d.graph, f, true, kShapInput, {steps, -1, F});
     expect_io(d.graph, f, false, kAttackProb, {-1, 1});
-    Value<float> s{{3, 2, F}, std::vector<float>(static_cast<std::size_t>(6 * F), 0.1f)};
+    Value<float> s{{steps, 2, F},
+                   std::vector<float>(static_cast<std::size_t>(2 * steps * F), 0.1f)};
     dry_run(d.graph, f, {{kShapInput, s}}, {{kAttackProb, {2, 1}}});
     b.detectors.push_back(std::move(d));
   }

@@ -20,7 +20,7 @@
 
 namespace jezero::nn {
 
-inline constexpr int kBundleFormatVersion = 6;
+inline constexpr int kBundleFormatVersion = 7;
 // Largest frame gap an agent may have (sim::kMaxFrameGapSteps is the same).
 inline constexpr int kMaxFrameGapSteps = 50;
 // Oldest format read_bundle accepts (1: one background for all agents).
@@ -89,6 +89,13 @@ struct Bundle {
   // the agent's detector's threshold; this is the newest frame's weight in
   // (0, 1] (1: no averaging, the frame's own P; format 6, before always 1).
   double alarm_average_weight = 1.0;
+  // The detectors read the step's SHAP matrix (3 LSTM steps, the paper's)
+  // or, when true, then its change since the step before (3 more steps:
+  // the rows of phi_t - phi_(t-1), phi_(t-1) the same agent's, or phi_t at
+  // a descent's first step and at a hand-over). Format 7, before always
+  // false.
+  bool detector_reads_change = false;
+  int detector_steps() const { return detector_reads_change ? 6 : 3; }
   // The alarm threshold of the detector that watches agent `index`.
   double detector_threshold(int index) const { return detector_of(index).threshold; }
   ActionScaling action_scaling;

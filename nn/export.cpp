@@ -165,11 +165,11 @@ Graph agent_graph(const Actor<float>& actor, const ArchSpec& arch, const std::st
   return g;
 }
 
-Graph detector_graph(const Detector<float>& d, const std::string& name) {
+Graph detector_graph(const Detector<float>& d, const std::string& name, int steps) {
   Graph g;
   g.name = name;
   const std::int64_t F = d.lstm.input(), H = d.lstm.hidden();
-  g.inputs = {{kShapInput, {3, -1, F}}};
+  g.inputs = {{kShapInput, {steps, -1, F}}};
   g.outputs = {{kAttackProb, {-1, 1}}};
   g.initializers["detector.lstm.W"] = tensor_of(d.lstm.W, {1, 4 * H, F});
   g.initializers["detector.lstm.R"] = tensor_of(d.lstm.R, {1, 4 * H, H});

@@ -20,7 +20,9 @@ inline constexpr const char* kShapInput = "shap";
 inline constexpr const char* kAttackProb = "p_attack";
 
 Graph agent_graph(const Actor<float>& actor, const ArchSpec& arch, const std::string& name);
-Graph detector_graph(const Detector<float>& detector, const std::string& name);
+// steps: the LSTM's sequence length, 3 (the SHAP rows) or 6 (then their
+// change since the step before; Bundle::detector_reads_change).
+Graph detector_graph(const Detector<float>& detector, const std::string& name, int steps = 3);
 
 // The actor head of an agent graph (the nodes from `features` to `actions`:
 // Gemm or MatMul+Add, each optionally followed by LeakyRelu(0.01), Relu, Tanh

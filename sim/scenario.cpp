@@ -391,6 +391,9 @@ void read_detector(Section s, DetectorParams& p) {
   p.input_noise = s.number("input_noise", 0.0, 10.0);
   p.threshold_false_alarms = s.number("threshold_false_alarms", 0.0, 0.5);
   p.alarm_average_weight = s.number("alarm_average_weight", 1.0 / 32768.0, 1.0);
+  p.input = s.string("input");
+  if (p.input != "shap" && p.input != "shap_and_change")
+    s.fail("input", "expected \"shap\" or \"shap_and_change\", got \"" + p.input + "\"");
   p.recovery_hold_steps = static_cast<int>(s.integer("recovery_hold_steps", 0, 100000));
   p.experiment_episodes = static_cast<int>(s.integer("experiment_episodes", 1, 100000));
   p.benign_episodes = static_cast<int>(s.integer("benign_episodes", 0, 100000));

@@ -224,6 +224,10 @@ struct DetectorParams {
   // The executive's alarm is on an exponential average of P(attack), this
   // the newest frame's weight (1: no averaging); exported into the bundle.
   double alarm_average_weight{};
+  // What the detector reads each step: "shap" (the frame's A x F matrix, the
+  // paper's) or "shap_and_change" (also its change since the step before:
+  // 2 A LSTM steps); exported into the bundle.
+  std::string input{};
   int recovery_hold_steps{};  // steps the executive holds its last trusted command
   int experiment_episodes{};  // per eps in table6 (paper: 30)
   int benign_episodes{};      // per benign perturbation in table6

@@ -29,7 +29,9 @@ std::vector<nn::Detector<float>> bundle_detectors(const nn::Bundle& b) {
 }
 
 DetectorMonitor::DetectorMonitor(const nn::Bundle& b)
-    : detectors_(bundle_detectors(b)), alarm_weight_(b.alarm_average_weight) {
+    : detectors_(bundle_detectors(b)),
+      alarm_weight_(b.alarm_average_weight),
+      reads_change_(b.detector_reads_change) {
   for (const nn::AgentModel& a : b.agents) {
     of_agent_.push_back(b.detector_index(a.index));
     threshold_.push_back(b.detector_threshold(a.index));
@@ -42,14 +44,35 @@ double DetectorMonitor::threshold(int agent) const {
   return threshold_[static_cast<std::size_t>(agent - 1)];
 }
 
-double DetectorMonitor::p_attack(int agent, const nn::Mat<float>& shap) {
+double DetectorMonitor::p_attack(int agent, const nn::Mat<float>& shap,
+                                 const nn::Mat<float>& previous) {
   if (agent < 1 || agent > static_cast<int>(of_agent_.size()))
     throw std::out_of_range("DetectorMonitor: no agent " + std::to_string(agent));
+  if (reads_change_ && (previous.rows() != shap.rows() || previous.cols() != shap.cols()))
+    throw std::invalid_argument("DetectorMonitor: previous SHAP matrix of another shape");
   nn::Detector<float>& d = detectors_[of_agent_[static_cast<std::size_t>(agent - 1)]];
-  column_.resize(shap.size(), 1);
+  const Eigen::Index w = shap.size();
+  column_.resize(reads_change_ ? 2 * w : w, 1);
+  // The layout of trainer::detector_inputs: the rows, then their change.
   for (Eigen::Index a = 0; a < shap.rows(); ++a)
-    for (Eigen::Index f = 0; f < shap.cols(); ++f) column_(a * shap.cols() + f) = shap(a, f);
+    for (Eigen::Index f = 0; f < shap.cols(); ++f) {
+      column_(a * shap.cols() + f) = shap(a, f);
+      if (reads_change_) column_(w + a * shap.cols() + f) = shap(a, f) - previous(a, f);
+    }
   return static_cast<double>(d.forward(column_, pass_)(0, 0));
+}
+
+double DetectorMonitor::next(int step, int agent, const nn::Mat<float>& shap) {
+  const bool chained = last_agent_ == agent && last_step_ + 1 == step;
+  const double p = p_attack(agent, shap, chained ? last_ : shap);
+  observe(step, agent, shap);
+  return p;
+}
+
+void DetectorMonitor::observe(int step, int agent, const nn::Mat<float>& shap) {
+  last_ = shap;
+  last_step_ = step;
+  last_agent_ = agent;
 }
 
 LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& agents,
@@ -72,9 +95,16 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
     fr.attacked = o.tamper != nullptr && o.window.covers(fr.step);
     Eigen::Vector3d a = policy.act(env);
     const auto& f = policy.last_features();
-    if (o.monitor != nullptr && (!o.monitor_only_in_window || fr.attacked)) {
-      fr.p_attack = o.monitor->p_attack(
-          fr.agent, agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(f.data()));
+    // A monitor that reads the change needs the frame before the window too.
+    const bool judge = o.monitor != nullptr && (!o.monitor_only_in_window || fr.attacked);
+    if (o.monitor != nullptr && !judge && o.monitor->reads_change() && o.window.covers(fr.step + 1))
+      o.monitor->observe(
+          fr.step, fr.agent,
+          agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(f.data()));
+    if (judge) {
+      fr.p_attack = o.monitor->next(
+          fr.step, fr.agent,
+          agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(f.data()));
       p_average = std::isnan(p_average)
                       ? fr.p_attack
                       : p_average + o.monitor->alarm_weight() * (fr.p_attack - p_average);

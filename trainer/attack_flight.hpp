@@ -43,9 +43,19 @@ class DetectorMonitor {
  public:
   // The bundle's detectors: one for every agent, or agent k's own.
   explicit DetectorMonitor(const nn::Bundle& b);
-  // shap: A x F (row a = action a) of agent `agent` (1-based); an agent the
+  // shap: A x F (row a = action a) of agent `agent` (1-based); previous:
+  // the same agent's at the step before (shap itself at a descent's first
+  // step or a hand-over), read only when reads_change(). An agent the
   // bundle does not have is std::out_of_range.
-  double p_attack(int agent, const nn::Mat<float>& shap);
+  double p_attack(int agent, const nn::Mat<float>& shap, const nn::Mat<float>& previous);
+  // No step before: a change of zero.
+  double p_attack(int agent, const nn::Mat<float>& shap) { return p_attack(agent, shap, shap); }
+  // One descent's frames in order, as the flight executive sees them: the
+  // previous matrix is the last one given, if it was `agent`'s at step - 1.
+  // observe() remembers a frame without judging it.
+  double next(int step, int agent, const nn::Mat<float>& shap);
+  void observe(int step, int agent, const nn::Mat<float>& shap);
+  bool reads_change() const { return reads_change_; }
   // The alarm threshold of the detector that watches `agent`.
   double threshold(int agent) const;
   // The executive alarms on an exponential average of P, the newest
@@ -57,8 +67,11 @@ class DetectorMonitor {
   std::vector<std::size_t> of_agent_;  // [k - 1]: the detector that watches agent k
   std::vector<double> threshold_;      // [k - 1]: agent k's detector's
   double alarm_weight_ = 1.0;
+  bool reads_change_ = false;
   nn::Detector<float>::Pass pass_;
   nn::Mat<float> column_;
+  nn::Mat<float> last_;  // the stream's last matrix
+  int last_step_ = -2, last_agent_ = 0;
 };
 
 struct FrameRecord {

@@ -21,14 +21,19 @@
 namespace jezero::trainer {
 
 nn::Mat<float> detector_inputs(const ShapDataset& d, const std::vector<std::size_t>& rows,
-                               DetectorInput input) {
+                               DetectorInput input, bool with_change) {
   const int w = input == DetectorInput::kShap ? d.width() : d.features;
   const std::vector<float>& src = input == DetectorInput::kShap ? d.shap : d.raw;
-  nn::Mat<float> x(w, static_cast<Eigen::Index>(rows.size()));
+  const std::vector<float>& prev = input == DetectorInput::kShap ? d.shap_prev : d.raw_prev;
+  if (with_change && (!d.has_previous || prev.size() != src.size()))
+    throw std::invalid_argument("detector_inputs: the data set has no previous frames");
+  nn::Mat<float> x(with_change ? 2 * w : w, static_cast<Eigen::Index>(rows.size()));
   for (std::size_t c = 0; c < rows.size(); ++c)
-    for (int r = 0; r < w; ++r)
-      x(r, static_cast<Eigen::Index>(c)) =
-          src[rows[c] * static_cast<std::size_t>(w) + static_cast<std::size_t>(r)];
+    for (int r = 0; r < w; ++r) {
+      const std::size_t at = rows[c] * static_cast<std::size_t>(w) + static_cast<std::size_t>(r);
+      x(r, static_cast<Eigen::Index>(c)) = src[at];
+      if (with_change) x(w + r, static_cast<Eigen::Index>(c)) = src[at] - prev[at];
+    }
   return x;
 }
 
@@ -289,8 +294,10 @@ double threshold_for_false_alarms(const std::vector<float>& negatives, double fa
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
                       const std::map<std::string, double>& figures,
-                      const std::vector<double>& thresholds, double alarm_average_weight) {
+                      const std::vector<double>& thresholds, double alarm_average_weight,
+                      bool reads_change) {
   nn::Bundle b = nn::read_bundle(bundle_dir);
+  b.detector_reads_change = reads_change;
   if (nets.size() != 1 && nets.size() != b.agents.size())
     throw std::invalid_argument("export_detectors: one detector, or one per agent");
   if (!thresholds.empty() && thresholds.size() != nets.size())
@@ -298,7 +305,7 @@ void export_detectors(const std::filesystem::path& bundle_dir,
   b.detectors.clear();
   for (std::size_t k = 0; k < nets.size(); ++k) {
     const std::string name = nn::detector_name(k, nets.size());
-    b.detectors.push_back({name + ".onnx", nn::detector_graph(nets[k], name),
+    b.detectors.push_back({name + ".onnx", nn::detector_graph(nets[k], name, b.detector_steps()),
                            thresholds.empty() ? 0.5 : thresholds[k]});
   }
   for (const auto& [k, v] : figures) b.training.evaluation[k] = v;
@@ -351,15 +358,16 @@ void append_paper_test(const ShapDataset& d, const Split& s, const Trained& t,
   }
 }
 
-Trained train_one(const ShapDataset& d, const Split& s, DetectorInput input,
+Trained train_one(const ShapDataset& d, const Split& s, DetectorInput input, bool with_change,
                   const nn::ArchSpec& arch, const DetectorTrainOptions& o) {
-  const int steps = input == DetectorInput::kShap ? d.actions : 1;
+  const int steps = (input == DetectorInput::kShap ? d.actions : 1) * (with_change ? 2 : 1);
   Trained t;
-  t.fit = fit_detector(arch, steps, detector_inputs(d, s.fit, input), detector_labels(d, s.fit),
-                       detector_inputs(d, s.val, input), detector_labels(d, s.val), o);
-  t.p_train = predict(t.fit.net, detector_inputs(d, s.fit, input));
-  t.p_val = predict(t.fit.net, detector_inputs(d, s.val, input));
-  t.p_test = predict(t.fit.net, detector_inputs(d, s.test, input));
+  t.fit = fit_detector(arch, steps, detector_inputs(d, s.fit, input, with_change),
+                       detector_labels(d, s.fit), detector_inputs(d, s.val, input, with_change),
+                       detector_labels(d, s.val), o);
+  t.p_train = predict(t.fit.net, detector_inputs(d, s.fit, input, with_change));
+  t.p_val = predict(t.fit.net, detector_inputs(d, s.val, input, with_change));
+  t.p_test = predict(t.fit.net, detector_inputs(d, s.test, input, with_change));
   return t;
 }
 
@@ -399,6 +407,12 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
                                const std::filesystem::path& bundle_dir,
                                const std::string& command_line, DetectorExport choose) {
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
+  const bool change = sc.detector.input == "shap_and_change";
+  if (change && !d.has_previous)
+    throw InputError((data_dir / "dataset.bin").string(), "format",
+                     "[detector] input = \"shap_and_change\" needs each frame's previous one "
+                     "(a data set of version 3, JZSHAP03); this file is older: make it again with "
+                     "--stage data in another --data folder");
   const nn::Bundle bundle = nn::read_bundle(bundle_dir);
   const DetectorTrainOptions o = DetectorTrainOptions::from(sc.detector);
   // The three kinds are compared at the sigmoid's midpoint; the exported
@@ -408,7 +422,8 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
                            {"command", command_line},
                            {"data", data_dir.string()},
                            {"bundle", bundle_dir.string()},
-                           {"threshold", thr}};
+                           {"threshold", thr},
+                           {"input", sc.detector.input}};
   // "test" is on clean and attacked frames, as the paper's (and Table 5's)
   // figures; the benign negatives of the test split, if any, only in
   // test_per_eps.
@@ -434,7 +449,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   // One detector for all agents.
   spdlog::info("detector: shared, SHAP input");
   const Split all = split_rows(d, sc.detector.validation_fraction, sc.detector.seed, 0);
-  const Trained shared = train_one(d, all, DetectorInput::kShap, bundle.arch, o);
+  const Trained shared = train_one(d, all, DetectorInput::kShap, change, bundle.arch, o);
   report["shared"] = metrics(shared, all);
 
   // One per agent, each with a third of the time; judged on the pooled frames.
@@ -451,7 +466,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
       continue;
     }
     spdlog::info("detector: agent {} only, SHAP input", m.index);
-    const Trained t = train_one(d, s, DetectorInput::kShap, bundle.arch, oa);
+    const Trained t = train_one(d, s, DetectorInput::kShap, change, bundle.arch, oa);
     per_agent[fmt::format("agent{}", m.index)] = metrics(t, s);
     pooled_val.insert(pooled_val.end(), t.p_val.begin(), t.p_val.end());
     agent_watch.push_back(watch_of(s, t));
@@ -468,7 +483,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
 
   // The raw-feature baseline.
   spdlog::info("detector: shared, raw-feature input (baseline)");
-  const Trained raw = train_one(d, all, DetectorInput::kRaw, bundle.arch, o);
+  const Trained raw = train_one(d, all, DetectorInput::kRaw, change, bundle.arch, o);
   report["raw_features"] = metrics(raw, all);
 
   // The choice, on validation accuracy (the test split stays unseen): one
@@ -554,7 +569,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
                     {"detector_test_accuracy_at_threshold", thr_j["test"]["accuracy"]},
                     {"detector_test_fpr_at_threshold", thr_j["test"]["fpr"]},
                     {"detector_test_auroc", exported[test_key]["auroc"]}},
-                   alarm_thr, sc.detector.alarm_average_weight);
+                   alarm_thr, sc.detector.alarm_average_weight, change);
   write_file_atomic(data_dir / "detector_report.json", report.dump(2) + "\n");
   spdlog::info(
       "detector: shared test accuracy {:.2f}% (train {:.2f}%), AUROC {:.4f}; per agent {:.2f}%; "

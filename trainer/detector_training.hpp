@@ -26,9 +26,12 @@ enum class DetectorInput {
   kRaw,   // the F raw features, one LSTM step (the baseline)
 };
 
-// Columns of the network input for the given frames: (A F) x n or F x n.
+// Columns of the network input for the given frames: (A F) x n or F x n;
+// with_change, each column then continues with the change of those values
+// since the frame before (ShapDataset::shap_prev, raw_prev), so the LSTM
+// reads 2 A (or 2) steps. with_change needs d.has_previous.
 nn::Mat<float> detector_inputs(const ShapDataset& d, const std::vector<std::size_t>& rows,
-                               DetectorInput input);
+                               DetectorInput input, bool with_change = false);
 std::vector<float> detector_labels(const ShapDataset& d, const std::vector<std::size_t>& rows);
 
 struct DetectorTrainOptions {
@@ -96,12 +99,13 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
 // nets[k - 1] for agent k. Writes the new bundle next to it and swaps the
 // folders, so a reader sees the old or the new bundle, whole. thresholds[k]
 // is nets[k]'s alarm threshold; none given, each is the sigmoid's midpoint.
-// alarm_average_weight: the executive's average of P (nn::Bundle's).
+// alarm_average_weight: the executive's average of P; reads_change: the
+// nets read the SHAP rows and then their change (nn::Bundle's).
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
                       const std::map<std::string, double>& figures,
-                      const std::vector<double>& thresholds = {},
-                      double alarm_average_weight = 1.0);
+                      const std::vector<double>& thresholds = {}, double alarm_average_weight = 1.0,
+                      bool reads_change = false);
 
 // The alarm threshold that lets at most `false_alarms` of the negatives'
 // P(attack) values through (p > threshold): their nearest-rank quantile

@@ -33,7 +33,8 @@ std::vector<float> predict_rows(const nn::Bundle& b, std::vector<nn::Detector<fl
   for (const auto& [det, at] : by_detector) {
     std::vector<std::size_t> sel;
     for (const std::size_t k : at) sel.push_back(rows[k]);
-    const std::vector<float> pa = predict(dets[det], detector_inputs(d, sel, DetectorInput::kShap));
+    const std::vector<float> pa =
+        predict(dets[det], detector_inputs(d, sel, DetectorInput::kShap, b.detector_reads_change));
     for (std::size_t j = 0; j < at.size(); ++j) p[at[j]] = pa[j];
   }
   return p;
@@ -46,6 +47,10 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
   const nn::Bundle b = nn::read_bundle(bundle_dir);
   std::vector<nn::Detector<float>> dets = bundle_detectors(b);
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
+  if (b.detector_reads_change && !d.has_previous)
+    throw InputError((data_dir / "dataset.bin").string(), "format",
+                     "the bundle's detectors read the change since the step before; this data set "
+                     "(older than version 3) has no previous frames");
   // The paper's figures are on clean and attacked frames; the extra
   // negatives a data set may add (--benign-samples, --after-attack-samples)
   // are scored apart, by kind.

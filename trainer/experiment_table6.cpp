@@ -97,9 +97,10 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   const auto guidance = sim::BaselineController::labeller(sc, env.dynamics());
   const NavigationModel nav_model = fit_navigation(
       env, policy, guidance, o.navigation_flights, o.navigation_seed,
-      std::max(1, dp.recovery_hold_steps), [&](int agent, const std::vector<float>& f) {
-        return monitor.p_attack(
-            agent, agents.explainers.at(static_cast<std::size_t>(agent - 1)).explain(f.data()));
+      std::max(1, dp.recovery_hold_steps), [&](int step, int agent, const std::vector<float>& f) {
+        return monitor.next(
+            step, agent,
+            agents.explainers.at(static_cast<std::size_t>(agent - 1)).explain(f.data()));
       });
   NavigationFilter nav(sc, env.dynamics(), nav_model);
   // The executive counts an alarm when P(attack) is above both the agent's

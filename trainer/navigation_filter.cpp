@@ -39,11 +39,12 @@ Flight record_flight(sim::LandingEnv& env, VisionPolicy& policy, std::uint64_t s
   f.v0_mps = env.v0_mps();
   while (!env.done()) {
     Step s;
+    const int step = env.steps();
     s.agent = env.agent();
     s.truth = env.state();
     const Eigen::Vector3d a = policy.act(env);
     s.features = policy.last_features();
-    if (p_attack) p_out.push_back(p_attack(s.agent, s.features));
+    if (p_attack) p_out.push_back(p_attack(step, s.agent, s.features));
     s.thrust_n = env.dynamics().thrust_from_action(a);
     f.steps.push_back(std::move(s));
     env.step(a);

@@ -78,7 +78,9 @@ class NavigationFilter {
 // dead-reckoned estimate, `horizon_steps` after the last trusted frame, gives
 // the guidance law the command closest to the one on the true state.
 // `p_attack` (may be empty): the detector on a frame's features, by agent.
-using FrameMonitor = std::function<double(int agent, const std::vector<float>& features)>;
+// step: of the flight (0 at each flight's first frame), so a monitor that
+// reads the change since the step before knows where a flight begins.
+using FrameMonitor = std::function<double(int step, int agent, const std::vector<float>& features)>;
 NavigationModel fit_navigation(sim::LandingEnv& env, VisionPolicy& policy,
                                const sim::BaselineController& guidance, int flights,
                                std::uint64_t first_seed, int horizon_steps,

@@ -35,6 +35,13 @@ void ShapDataset::append(const ShapDataset& o, std::size_t i) {
   split.push_back(o.split[i]);
   benign.push_back(o.benign[i]);
   eps_255.push_back(o.eps_255[i]);
+  has_previous = o.has_previous;
+  if (o.has_previous) {
+    shap_prev.insert(shap_prev.end(), o.shap_prev.begin() + static_cast<std::ptrdiff_t>(i * w),
+                     o.shap_prev.begin() + static_cast<std::ptrdiff_t>((i + 1) * w));
+    raw_prev.insert(raw_prev.end(), o.raw_prev.begin() + static_cast<std::ptrdiff_t>(i * F),
+                    o.raw_prev.begin() + static_cast<std::ptrdiff_t>((i + 1) * F));
+  }
 }
 
 namespace {
@@ -54,6 +61,8 @@ T get(std::istream& in, const std::string& file) {
 }  // namespace
 
 void write_shap_file(const std::filesystem::path& path, const ShapDataset& d) {
+  if (!d.has_previous || d.shap_prev.size() != d.shap.size() || d.raw_prev.size() != d.raw.size())
+    throw std::invalid_argument("write_shap_file: every record needs its previous frame");
   write_file_atomic(path, [&](std::ostream& o) {
     o.write(kShapMagic, 8);
     put<std::uint32_t>(o, static_cast<std::uint32_t>(d.features));
@@ -71,6 +80,10 @@ void write_shap_file(const std::filesystem::path& path, const ShapDataset& d) {
               static_cast<std::streamsize>(sizeof(float)) * d.width());
       o.write(reinterpret_cast<const char*>(&d.raw[i * static_cast<std::size_t>(d.features)]),
               static_cast<std::streamsize>(sizeof(float)) * d.features);
+      o.write(reinterpret_cast<const char*>(&d.shap_prev[i * static_cast<std::size_t>(d.width())]),
+              static_cast<std::streamsize>(sizeof(float)) * d.width());
+      o.write(reinterpret_cast<const char*>(&d.raw_prev[i * static_cast<std::size_t>(d.features)]),
+              static_cast<std::streamsize>(sizeof(float)) * d.features);
     }
   });
 }
@@ -81,11 +94,14 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
   if (!in) throw InputError(file, "", "cannot open SHAP data file");
   char magic[8];
   if (!in.read(magic, 8) ||
-      (std::memcmp(magic, kShapMagic, 8) != 0 && std::memcmp(magic, kShapMagicV1, 8) != 0))
+      (std::memcmp(magic, kShapMagic, 8) != 0 && std::memcmp(magic, kShapMagicV2, 8) != 0 &&
+       std::memcmp(magic, kShapMagicV1, 8) != 0))
     throw InputError(file, "",
-                     std::string("expected a ") + kShapMagic + " (or " + kShapMagicV1 + ") file");
+                     std::string("expected a ") + kShapMagic + " (or " + kShapMagicV2 + ", " +
+                         kShapMagicV1 + ") file");
   const bool v1 = std::memcmp(magic, kShapMagicV1, 8) == 0;
   ShapDataset d;
+  d.has_previous = std::memcmp(magic, kShapMagic, 8) == 0;
   d.features = static_cast<int>(get<std::uint32_t>(in, file));
   d.actions = static_cast<int>(get<std::uint32_t>(in, file));
   const std::uint32_t n = get<std::uint32_t>(in, file);
@@ -93,6 +109,10 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
     throw InputError(file, "header", "features or actions out of range");
   d.shap.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(d.width()));
   d.raw.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(d.features));
+  if (d.has_previous) {
+    d.shap_prev.resize(d.shap.size());
+    d.raw_prev.resize(d.raw.size());
+  }
   for (std::uint32_t i = 0; i < n; ++i) {
     d.flight.push_back(get<std::int32_t>(in, file));
     d.step.push_back(get<std::int32_t>(in, file));
@@ -104,7 +124,12 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
     if (!in.read(reinterpret_cast<char*>(&d.shap[i * static_cast<std::size_t>(d.width())]),
                  static_cast<std::streamsize>(sizeof(float)) * d.width()) ||
         !in.read(reinterpret_cast<char*>(&d.raw[i * static_cast<std::size_t>(d.features)]),
-                 static_cast<std::streamsize>(sizeof(float)) * d.features))
+                 static_cast<std::streamsize>(sizeof(float)) * d.features) ||
+        (d.has_previous &&
+         (!in.read(reinterpret_cast<char*>(&d.shap_prev[i * static_cast<std::size_t>(d.width())]),
+                   static_cast<std::streamsize>(sizeof(float)) * d.width()) ||
+          !in.read(reinterpret_cast<char*>(&d.raw_prev[i * static_cast<std::size_t>(d.features)]),
+                   static_cast<std::streamsize>(sizeof(float)) * d.features))))
       throw InputError(file, "record " + std::to_string(i), "truncated SHAP data file");
     if (d.agent.back() < 1 || d.agent.back() > 64 ||
         (d.attacked.back() != 0 && d.attacked.back() != 1) ||
@@ -149,6 +174,8 @@ std::string plan_hash(const sim::Scenario& sc, const std::string& bundle_manifes
   // "after-flight": drawn from the whole flight after the window (until
   // 2026-12-13 "after": its first frames), so chunks of the older plan are refused
   if (after_attack_samples > 0) s << " after-flight " << after_attack_samples;
+  // Version 3 records carry the previous frame: chunks of version 2 are refused.
+  s << " previous";
   return sha256_hex(s.str());
 }
 
@@ -214,12 +241,22 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
     att.keep_features = true;
     const LoopResult hit = fly_in_loop(env, seed, agents, policy, att);
 
-    auto add = [&](const FrameRecord& fr, bool attacked) {
-      const nn::Mat<float>& phi =
-          agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(fr.features.data());
-      for (Eigen::Index a = 0; a < phi.rows(); ++a)
-        for (Eigen::Index f = 0; f < phi.cols(); ++f) d.shap.push_back(phi(a, f));
+    // frames[i] with its previous frame: the step before, if the same agent
+    // flew it, else the frame itself.
+    auto add = [&](const std::vector<FrameRecord>& frames, std::size_t i, bool attacked) {
+      const FrameRecord& fr = frames[i];
+      const bool chained =
+          i > 0 && frames[i - 1].agent == fr.agent && frames[i - 1].step + 1 == fr.step;
+      const FrameRecord& prev = chained ? frames[i - 1] : fr;
+      ShapExplainer& ex = agents.explainers.at(static_cast<std::size_t>(fr.agent - 1));
+      auto push = [&](const nn::Mat<float>& phi, std::vector<float>& out) {
+        for (Eigen::Index a = 0; a < phi.rows(); ++a)
+          for (Eigen::Index f = 0; f < phi.cols(); ++f) out.push_back(phi(a, f));
+      };
+      push(ex.explain(fr.features.data()), d.shap);
+      push(ex.explain(prev.features.data()), d.shap_prev);
       d.raw.insert(d.raw.end(), fr.features.begin(), fr.features.end());
+      d.raw_prev.insert(d.raw_prev.end(), prev.features.begin(), prev.features.end());
       d.flight.push_back(flight);
       d.step.push_back(fr.step);
       d.agent.push_back(fr.agent);
@@ -228,26 +265,26 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
       d.benign.push_back(0);
       d.eps_255.push_back(attacked ? static_cast<float>(eps_255) : 0.0f);
     };
-    std::vector<const FrameRecord*> after;
-    for (const FrameRecord& fr : hit.frames) {
-      if (fr.attacked)
-        add(fr, true);
-      else if (fr.step >= onset + p.attack_steps)
-        after.push_back(&fr);
+    std::vector<std::size_t> after;
+    for (std::size_t i = 0; i < hit.frames.size(); ++i) {
+      if (hit.frames[i].attacked)
+        add(hit.frames, i, true);
+      else if (hit.frames[i].step >= onset + p.attack_steps)
+        after.push_back(i);
     }
     // want_after of them at random (their own Rng: the draws below, and so
     // every other record, are those of a data set without them).
     Rng after_rng(seed ^ 0xAF7E2A77ULL);
     for (const int i :
          draw_without_replacement(static_cast<int>(after.size()), want_after, after_rng)) {
-      add(*after[static_cast<std::size_t>(i)], false);
+      add(hit.frames, after[static_cast<std::size_t>(i)], false);
       d.benign.back() = kAfterAttack;
     }
     // Clean frames: as many as the quotas' ratio asks per attacked frame of a
     // full window, drawn at random from the whole clean flight.
     const int want = static_cast<int>(clean_per_attacked * p.attack_steps + 0.5);
     for (const int i : draw_without_replacement(length, want, rng))
-      add(ref.frames[static_cast<std::size_t>(i)], false);
+      add(ref.frames, static_cast<std::size_t>(i), false);
     // Benign negatives: the same flight through a benign perturbation from
     // its own random onset, as many frames per flight as the quotas' ratio
     // asks, alternating Gaussian noise and brightness by flight.
@@ -266,9 +303,11 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
       ben.stop_at_step = onset_b + p.attack_steps;
       ben.keep_features = true;
       int taken = 0;
-      for (const FrameRecord& fr : fly_in_loop(env, seed, agents, policy, ben).frames) {
-        if (!fr.attacked || taken++ >= want_benign) continue;  // attacked: inside the window
-        add(fr, false);
+      const LoopResult seen = fly_in_loop(env, seed, agents, policy, ben);
+      for (std::size_t i = 0; i < seen.frames.size(); ++i) {
+        // attacked: inside the window
+        if (!seen.frames[i].attacked || taken++ >= want_benign) continue;
+        add(seen.frames, i, false);
         d.benign.back() = kBenignPerturbation;
       }
     }
@@ -395,7 +434,7 @@ nlohmann::json make_shap_dataset(const sim::Scenario& sc,
   }
   for (const auto& [k, v] : by) counts[k] = v;
   nlohmann::json j = {{"format", "jezero-shap-dataset"},
-                      {"format_version", 2},
+                      {"format_version", 3},
                       {"file", "dataset.bin"},
                       {"file_sha256", sha256_file_hex(opt.out_dir / "dataset.bin")},
                       {"samples", all.size()},

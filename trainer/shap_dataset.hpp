@@ -18,9 +18,11 @@
 
 namespace jezero::trainer {
 
-// Version 2 adds the benign flag; version 1 files (no flag: every frame 0)
+// Version 2 adds the benign flag, version 3 the previous frame's SHAP matrix
+// and features; versions 1 and 2 (no flag: every frame 0; no previous frame)
 // are still read.
-inline constexpr char kShapMagic[9] = "JZSHAP02";
+inline constexpr char kShapMagic[9] = "JZSHAP03";
+inline constexpr char kShapMagicV2[9] = "JZSHAP02";
 inline constexpr char kShapMagicV1[9] = "JZSHAP01";
 inline constexpr int kSplitTrain = 0, kSplitTest = 1;
 inline constexpr int kCleanFlight = 0, kBenignPerturbation = 1, kAfterAttack = 2;
@@ -40,6 +42,14 @@ struct ShapDataset {
   // lander where an attack left it). Always 0 on attacked frames.
   std::vector<std::int32_t> benign;
   std::vector<float> eps_255;  // 0 for clean frames
+  // The same agent's matrix and features one step earlier in the same
+  // flight, as the detector saw them (attacked if that step was); the frame
+  // itself where the step before was another agent's or there was none, as
+  // the flight executive does at a descent's first frame and at a hand-over.
+  // Empty when !has_previous (files of versions 1 and 2).
+  std::vector<float> shap_prev;  // N x (A F)
+  std::vector<float> raw_prev;   // N x F
+  bool has_previous = true;
 
   std::size_t size() const { return flight.size(); }
   int width() const { return actions * features; }

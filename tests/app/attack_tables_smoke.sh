@@ -73,9 +73,9 @@ grep -q -- "--benign-samples 6 --after-attack-samples 4" "$work/data-benign/data
 python3 - "$work/data-benign/dataset.bin" <<'PY'
 import struct, sys
 b = open(sys.argv[1], "rb").read()
-assert b[:8] == b"JZSHAP02"
+assert b[:8] == b"JZSHAP03"
 F, A, N = struct.unpack_from("<3I", b, 8)
-size, at = 28 + 4 * (A * F + F), 20
+size, at = 28 + 8 * (A * F + F), 20
 last_attacked, after = {}, []
 for i in range(N):
     flight, step, agent, attacked, split, kind = struct.unpack_from("<6i", b, at + i * size)
@@ -88,6 +88,24 @@ for flight, step in after:
     assert step > last_attacked.get(flight, -1), (flight, step, last_attacked)
 PY
 "$jezero" experiment table5 "$work/bundle" --data "$work/data-benign" --out "$work/out-benign" > /dev/null
+
+# Detectors that read the change since the step before: the bundle says so,
+# Table 5 and table6 feed them the frame before, and the code generator,
+# which does not emit them yet, refuses the bundle by the manifest's key.
+sed -e 's/^input = .*/input = "shap_and_change"/' "$work/configs/tiny.toml" > "$work/configs/change.toml"
+cp -r "$work/bundle" "$work/bundle-change"
+"$jezero" train-detector "$work/bundle-change" --scenario "$work/configs/change.toml" --data "$work/data" --stage detector
+grep -q '"reads": "shap_and_change"' "$work/bundle-change/manifest.json"
+grep -q '"input": "shap_and_change"' "$work/data/detector_report.json"
+"$jezero" experiment table5 "$work/bundle-change" --data "$work/data" --out "$work/out-change" > /dev/null
+"$jezero" experiment table6 "$work/bundle-change" --scenario "$work/configs/change.toml" --navigation-flights 2 \
+    --out "$work/out-change" > /dev/null
+[ -s "$work/out-change/table6.json" ]
+if "$jezero" codegen "$work/bundle-change" --out "$work/gen-change" --calibration synthetic --frames 4 \
+    > "$work/gen-change.txt" 2>&1; then
+  echo "generate accepted a detector that reads the change"; exit 1
+fi
+grep -q "detector.reads" "$work/gen-change.txt" || { cat "$work/gen-change.txt"; exit 1; }
 "$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --navigation-flights 6 --out "$work/out" --frames > "$work/t6.txt"
 grep -q "48.67 %" "$work/t6.txt"
 for f in table5.md table5.json table6.md table6.json; do

@@ -45,6 +45,7 @@ class BundleTest : public ::testing::Test {
   // hold one threshold for every detector.
   static json with_format(json m, int version) {
     m["format_version"] = version;
+    if (version < 7) m["detector"].erase("reads");
     if (version < 6) m["detector"].erase("alarm_average_weight");
     if (version < 5) {
       m["detector"]["threshold"] = m["detector"]["thresholds"][0];
@@ -92,7 +93,8 @@ TEST_F(BundleTest, RoundTrip) {
   EXPECT_EQ(b.action_scaling.thrust_z_max_n, 13258.0);
   EXPECT_EQ(b.training.seed, 5u);
   EXPECT_EQ(b.file_sha256, bundle_.file_sha256);
-  EXPECT_EQ(b.format_version, 6);
+  EXPECT_EQ(b.format_version, 7);
+  EXPECT_FALSE(b.detector_reads_change);
   EXPECT_EQ(b.alarm_average_weight, 1.0);
   ASSERT_EQ(b.detectors.size(), 1u);
   EXPECT_EQ(b.detector_threshold(2), 0.5);
@@ -193,6 +195,49 @@ TEST_F(BundleTest, AlarmAverageWeightRoundTripsAndIsBounded) {
   EXPECT_NE(error().find("detector.alarm_average_weight"), std::string::npos) << error();
   per.alarm_average_weight = 0.0;
   EXPECT_THROW(write_bundle(dir_ / "bad", per), std::invalid_argument);
+}
+
+// Format 7: detectors that read the SHAP rows and then their change have
+// 6 LSTM steps; the manifest says so, older formats read 3.
+TEST_F(BundleTest, DetectorsThatReadTheChangeRoundTrip) {
+  Bundle b = make_random_bundle(test::tiny_arch(), 5, 3, 8, {7, 1}, true);
+  const fs::path dir = dir_ / "change";
+  b.detector_reads_change = true;
+  EXPECT_THROW(write_bundle(dir, b), std::invalid_argument);  // its graphs read 3 steps
+  Rng rng(3);
+  for (std::size_t k = 0; k < b.detectors.size(); ++k) {
+    Detector<float> det(b.arch);
+    det.init(rng);
+    b.detectors[k].graph = detector_graph(det, "detector" + std::to_string(k + 1), 6);
+  }
+  write_bundle(dir, b);
+  const Bundle r = read_bundle(dir);
+  EXPECT_TRUE(r.detector_reads_change);
+  EXPECT_EQ(r.detector_steps(), 6);
+  std::ifstream in(dir / kManifestFile);
+  const json m = json::parse(in);
+  EXPECT_EQ(m["detector"]["reads"], "shap_and_change");
+  // A 6-step detector in a bundle that says "shap" is refused by name.
+  json wrong = m;
+  wrong["detector"]["reads"] = "shap";
+  std::ofstream(dir / kManifestFile, std::ios::trunc) << wrong.dump(2);
+  try {
+    read_bundle(dir);
+    ADD_FAILURE() << "a 6-step detector read as 3";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("detector1.onnx"), std::string::npos) << e.what();
+  }
+  json mine = manifest();
+  mine["detector"]["reads"] = "pixels";
+  set_manifest(mine);
+  EXPECT_NE(error().find("detector.reads"), std::string::npos) << error();
+  mine["detector"].erase("reads");
+  set_manifest(mine);
+  EXPECT_NE(error().find("detector.reads"), std::string::npos) << error();
+  // Format 6 has no key: its detectors read the frame's rows.
+  mine["detector"]["reads"] = "shap";
+  set_manifest(with_format(mine, 6));
+  EXPECT_FALSE(read_bundle(dir_).detector_reads_change);
 }
 
 TEST_F(BundleTest, ThresholdsAreOnePerDetectorInTheOpenInterval) {

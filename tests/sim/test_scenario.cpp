@@ -130,6 +130,14 @@ TEST(Scenario, EstimatorLateralPositionNamesTheBadEntry) {
               HasSubstr("'train.estimator_lateral_position[0]': expected a string"));
 }
 
+TEST(Scenario, DetectorInputNamesWhatItReads) {
+  const std::string key = "input = \"shap\"";
+  EXPECT_THAT(error_of(key, "input = \"pixels\""),
+              HasSubstr("'detector.input': expected \"shap\" or \"shap_and_change\", got "
+                        "\"pixels\""));
+  EXPECT_EQ(shipped_scenario().detector.input, "shap");
+}
+
 TEST(Scenario, MissingFileNamesIt) {
   try {
     load_scenario("/nonexistent/scenario.toml");

@@ -85,6 +85,15 @@ ShapDataset synthetic(int n, std::uint64_t seed) {
       d.shap.push_back(
           static_cast<float>(5.0 * rng.normal() + 100.0 + (attack && k % 4 == 1 ? 12.0 : 0.0)));
     for (int k = 0; k < d.features; ++k) d.raw.push_back(static_cast<float>(rng.normal()));
+    // The previous frame: the record before in the same flight, else itself.
+    const bool chained = i % 10 != 0;
+    const std::size_t from = static_cast<std::size_t>(chained ? i - 1 : i);
+    for (int k = 0; k < d.width(); ++k)
+      d.shap_prev.push_back(
+          d.shap[from * static_cast<std::size_t>(d.width()) + static_cast<std::size_t>(k)]);
+    for (int k = 0; k < d.features; ++k)
+      d.raw_prev.push_back(
+          d.raw[from * static_cast<std::size_t>(d.features) + static_cast<std::size_t>(k)]);
     d.flight.push_back(i / 10);
     d.step.push_back(i % 10);
     d.agent.push_back(1 + i % 3);
@@ -121,21 +130,39 @@ TEST(ShapDatasetFile, RoundTripAndRefusals) {
   EXPECT_THROW(read_shap_file(dir / "short.bin"), InputError);
   std::ofstream(dir / "long.bin", std::ios::binary) << bytes << "x";
   EXPECT_THROW(read_shap_file(dir / "long.bin"), InputError);
-  std::ofstream(dir / "magic.bin", std::ios::binary) << "JZSHAP03" << bytes.substr(8);
+  EXPECT_TRUE(r.has_previous);
+  EXPECT_EQ(r.shap_prev, d.shap_prev);
+  EXPECT_EQ(r.raw_prev, d.raw_prev);
+  std::ofstream(dir / "magic.bin", std::ios::binary) << "JZSHAP09" << bytes.substr(8);
   EXPECT_THROW(read_shap_file(dir / "magic.bin"), InputError);
+  // Writing needs every record's previous frame.
+  ShapDataset no_prev = d;
+  no_prev.shap_prev.pop_back();
+  EXPECT_THROW(write_shap_file(dir / "x.bin", no_prev), std::invalid_argument);
 
-  // Version 1 (no benign flag): the same records without it read as benign 0.
-  const std::size_t record = 28 + 4 * static_cast<std::size_t>(d.width() + d.features);
-  std::string v1 = "JZSHAP01" + bytes.substr(8, 12);
+  // Versions 1 (no benign flag, no previous frame) and 2 (no previous frame):
+  // the same records read as benign 0 and without previous frames.
+  const std::size_t w = static_cast<std::size_t>(d.width() + d.features);
+  const std::size_t record = 28 + 8 * w;
+  std::string v1 = "JZSHAP01" + bytes.substr(8, 12), v2 = "JZSHAP02" + bytes.substr(8, 12);
   for (std::size_t i = 0; i < d.size(); ++i) {
     const std::size_t at = 20 + i * record;
-    v1 += bytes.substr(at, 20) + bytes.substr(at + 24, record - 24);  // drop the flag
+    v1 += bytes.substr(at, 20) + bytes.substr(at + 24, 4 + 4 * w);  // drop the flag
+    v2 += bytes.substr(at, 28 + 4 * w);
   }
   std::ofstream(dir / "v1.bin", std::ios::binary) << v1;
+  std::ofstream(dir / "v2.bin", std::ios::binary) << v2;
   const ShapDataset old = read_shap_file(dir / "v1.bin");
   EXPECT_EQ(old.shap, d.shap);
   EXPECT_EQ(old.split, d.split);
   EXPECT_EQ(old.benign, std::vector<std::int32_t>(d.size(), 0));
+  EXPECT_FALSE(old.has_previous);
+  const ShapDataset old2 = read_shap_file(dir / "v2.bin");
+  EXPECT_EQ(old2.raw, d.raw);
+  EXPECT_EQ(old2.benign, d.benign);
+  EXPECT_FALSE(old2.has_previous);
+  EXPECT_TRUE(old2.shap_prev.empty());
+  EXPECT_THROW(detector_inputs(old2, {0, 1}, DetectorInput::kShap, true), std::invalid_argument);
 
   // An invalid clean kind is refused, naming the record.
   const auto expect_refused = [&](std::size_t at, std::int32_t kind) {
@@ -322,6 +349,77 @@ TEST(DetectorExport, OnePerAgentAndBackToOneForAll) {
   EXPECT_EQ(r.detector_threshold(3), 0.5);  // none given: the sigmoid's midpoint
   EXPECT_FALSE(std::filesystem::exists(dir / "detector2.onnx"));
   EXPECT_TRUE(std::filesystem::exists(dir / "detector.onnx"));
+}
+
+// With the change, each column holds the frame's values and then their
+// change since the frame before: 2 A rows for the SHAP input, 2 for the raw.
+TEST(DetectorInputs, TheFrameThenItsChange) {
+  const ShapDataset d = synthetic(20, 3);
+  const std::vector<std::size_t> rows = {0, 5, 13};
+  const nn::Mat<float> plain = detector_inputs(d, rows, DetectorInput::kShap);
+  const nn::Mat<float> x = detector_inputs(d, rows, DetectorInput::kShap, true);
+  const nn::Mat<float> raw = detector_inputs(d, rows, DetectorInput::kRaw, true);
+  const auto W = static_cast<Eigen::Index>(d.width()), F = static_cast<Eigen::Index>(d.features);
+  ASSERT_EQ(x.rows(), 2 * W);
+  ASSERT_EQ(raw.rows(), 2 * F);
+  for (std::size_t c = 0; c < rows.size(); ++c) {
+    const auto col = static_cast<Eigen::Index>(c);
+    EXPECT_EQ(x.col(col).head(W), plain.col(col));
+    for (Eigen::Index r = 0; r < W; ++r) {
+      const std::size_t at = rows[c] * static_cast<std::size_t>(W) + static_cast<std::size_t>(r);
+      EXPECT_EQ(x(W + r, col), d.shap[at] - d.shap_prev[at]);
+    }
+    for (Eigen::Index r = 0; r < F; ++r) {
+      const std::size_t at = rows[c] * static_cast<std::size_t>(F) + static_cast<std::size_t>(r);
+      EXPECT_EQ(raw(F + r, col), d.raw[at] - d.raw_prev[at]);
+    }
+  }
+  // Record 0 opens its flight: no step before, a change of zero.
+  EXPECT_TRUE((x.col(0).tail(W).array() == 0.0f).all());
+  EXPECT_FALSE((x.col(1).tail(W).array() == 0.0f).all());
+}
+
+// A monitor whose bundle reads the change feeds the detector the frame and
+// its change since the same agent's frame one step before: zero at a
+// descent's first step, after a gap and at a hand-over.
+TEST(DetectorMonitor, ReadsTheChangeSinceTheStepBefore) {
+  const nn::ArchSpec arch = bundle_arch();
+  nn::Bundle b = nn::make_random_bundle(arch, 7, 3, 8, {}, true);
+  b.detector_reads_change = true;
+  Rng rng(5);
+  for (std::size_t k = 0; k < b.detectors.size(); ++k) {
+    nn::Detector<float> det(arch);
+    det.init(rng);
+    b.detectors[k].graph = nn::detector_graph(det, "detector" + std::to_string(k + 1), 6);
+  }
+  DetectorMonitor m(b);
+  ASSERT_TRUE(m.reads_change());
+  nn::Mat<float> s1(3, 4), s2(3, 4);
+  for (Eigen::Index i = 0; i < s1.size(); ++i) {
+    s1.data()[i] = 0.05f * static_cast<float>(i) - 0.2f;
+    s2.data()[i] = 0.5f - 0.03f * static_cast<float>(i);
+  }
+  const double p2_after_1 = m.p_attack(2, s2, s1), p2_alone = m.p_attack(2, s2);
+  EXPECT_NE(p2_after_1, p2_alone);
+  // The detector's own forward on the column [rows; their change].
+  const nn::DetectorModel& d = b.detector_of(2);
+  nn::Detector<float> det = nn::detector_from_graph(d.graph, arch, d.file);
+  nn::Mat<float> column(24, 1);
+  for (Eigen::Index a = 0; a < 3; ++a)
+    for (Eigen::Index f = 0; f < 4; ++f) {
+      column(a * 4 + f) = s2(a, f);
+      column(12 + a * 4 + f) = s2(a, f) - s1(a, f);
+    }
+  nn::Detector<float>::Pass pass;
+  EXPECT_DOUBLE_EQ(p2_after_1, det.forward(column, pass)(0, 0));
+  // The stream: chained only to the same agent's frame one step before.
+  EXPECT_DOUBLE_EQ(m.next(0, 2, s1), m.p_attack(2, s1));
+  EXPECT_DOUBLE_EQ(m.next(1, 2, s2), p2_after_1);
+  EXPECT_DOUBLE_EQ(m.next(3, 2, s2), p2_alone);  // a step missing
+  m.observe(7, 1, s1);
+  EXPECT_DOUBLE_EQ(m.next(8, 2, s2), p2_alone);  // another agent's frame
+  m.observe(10, 2, s1);
+  EXPECT_DOUBLE_EQ(m.next(11, 2, s2), p2_after_1);  // observed, not judged
 }
 
 }  // namespace
