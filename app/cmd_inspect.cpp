@@ -22,6 +22,7 @@ struct InspectOptions {
   std::int64_t create_seed = -1;
   bool tiny = false;
   bool per_agent_detectors = false;
+  bool detectors_read_change = false;
   std::vector<int> frame_gap_steps;
 };
 
@@ -58,9 +59,9 @@ void run_inspect(const InspectOptions& o) {
       arch.detector_lstm = 8;
       arch.detector_dense = 4;
     }
-    nn::Bundle b =
-        nn::make_random_bundle(arch, static_cast<std::uint64_t>(o.create_seed), 3,
-                               o.tiny ? 16 : 100, o.frame_gap_steps, o.per_agent_detectors);
+    nn::Bundle b = nn::make_random_bundle(arch, static_cast<std::uint64_t>(o.create_seed), 3,
+                                          o.tiny ? 16 : 100, o.frame_gap_steps,
+                                          o.per_agent_detectors, o.detectors_read_change);
     nn::write_bundle(o.bundle, b);
     spdlog::info("wrote a random bundle (seed {}) to {}", o.create_seed, o.bundle);
   }
@@ -109,6 +110,9 @@ void register_inspect(CLI::App& app) {
   cmd->add_flag("--tiny", o->tiny, "with --create-random: tiny widths (test fixtures)");
   cmd->add_flag("--per-agent-detectors", o->per_agent_detectors,
                 "with --create-random: one detector per agent (detectorK.onnx)");
+  cmd->add_flag("--detectors-read-change", o->detectors_read_change,
+                "with --create-random: detectors that read the SHAP rows and then their change "
+                "since the step before (manifest detector.reads)");
   cmd->add_option("--frame-gap-steps", o->frame_gap_steps,
                   "with --create-random: each agent's frame gap in control periods (1 where "
                   "omitted; [episode] frame_gap_steps)")

@@ -216,15 +216,18 @@ std::vector<Buffer> monitor_buffers(const QFlight& q) {
     hidden = std::max(hidden, d.hidden);
     dense = std::max(dense, d.head[0].out);
   }
-  return {{"trace", trace, 0, 1},
-          {"g0", q.actions * width, 1, 1},
-          {"g1", q.actions * width, 1, 1},
-          {"r", width, 1, 1},
-          {"h", hidden, 2, 2},
-          {"c", hidden, 2, 2},
-          {"gates", 4 * hidden, 2, 2},
-          {"d0", dense, 2, 2},
-          {"d1", 2, 2, 2}};
+  std::vector<Buffer> b = {{"trace", trace, 0, 1},
+                           {"g0", q.actions * width, 1, 1},
+                           {"g1", q.actions * width, 1, 1},
+                           {"r", width, 1, 1},
+                           {"h", hidden, 2, 2},
+                           {"c", hidden, 2, 2},
+                           {"gates", 4 * hidden, 2, 2},
+                           {"d0", dense, 2, 2},
+                           {"d1", 2, 2, 2}};
+  // The detector's input rows: the SHAP values, then their change.
+  if (q.detector_reads_change) b.push_back({"rows", q.detector_steps() * q.features, 2, 2});
+  return b;
 }
 
 std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, const ArenaPlan& m,
@@ -408,7 +411,7 @@ std::string detector_code(const QDetector& d, const ArenaPlan& m, std::int64_t& 
   const QLayer& d0 = d.head[0];
   const QLayer& d1 = d.head[1];
   run += fmt::format(
-      "int16_t {}_run(const int16_t* shap, int16_t* arena) {{\n"
+      "int16_t {}_run(const int16_t* rows, int16_t* arena) {{\n"
       "  int16_t* const h = arena + {};\n"
       "  int16_t* const c = arena + {};\n"
       "  int16_t* const gates = arena + {};\n"
@@ -416,8 +419,8 @@ std::string detector_code(const QDetector& d, const ArenaPlan& m, std::int64_t& 
       "  int16_t* const d1 = arena + {};\n"
       "  target::zero_all16<{}>(h);\n"
       "  target::zero_all16<{}>(c);\n"
-      "  for (int t = 0; t < 3; ++t)\n"
-      "    target::lstm_step<{}, {}, target::LstmPlan::{}>(shap + t * {}, {P}W, {P}R, {P}B, {}, "
+      "  for (int t = 0; t < kDetectorSteps; ++t)\n"
+      "    target::lstm_step<{}, {}, target::LstmPlan::{}>(rows + t * {}, {P}W, {P}R, {P}B, {}, "
       "kSigmoidTable, "
       "kTanhTable, h, c, gates);\n"
       "  target::dense<{}, {}, {}>(h, {P}Dense0W, {P}Dense0B, {}, Act::Relu, d0);\n"
@@ -481,6 +484,9 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "inline constexpr int kActionsFrac = 15;                   // actions in [-1, 1] at Q15\n"
       "inline constexpr int kShapFrac = {};                       // SHAP values at Q(kShapFrac)\n"
       "inline constexpr int kAttackFrac = 15;                    // P(attack) at Q15\n"
+      "// The detectors read the kActions SHAP rows{}.\n"
+      "inline constexpr bool kDetectorReadsChange = {};\n"
+      "inline constexpr int kDetectorSteps = {};  // LSTM steps per judgement\n"
       "// Agent k's monitor declares an attack when P(attack) > kAttackThresholdQ15[k-1]\n"
       "// (the threshold of the detector that watches it).\n"
       "inline constexpr int16_t kAttackThresholdQ15[kAgents] = {{{}}};\n"
@@ -507,20 +513,28 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "                 int16_t actions_out[kActions]);\n\n"
       "// Monitor task (core 1): DeepSHAP of the agent's head at `features`\n"
       "// (shap_out[a * kFeatures + i]: action a, feature i) and the LSTM detector.\n"
+      "// shap_prev: this agent's shap_out of the step before, or nullptr at a\n"
+      "// descent's first step and at a hand-over (read when kDetectorReadsChange).\n"
       "// Returns 0, or kErrBadAgent (outputs zeroed) when agent is not 1..kAgents.\n"
       "int32_t monitor_step(int32_t agent, const int16_t features[kFeatures],\n"
-      "                     int16_t shap_out[kActions * kFeatures], int16_t* p_attack_q15,\n"
-      "                     bool* attack);\n\n"
+      "                     const int16_t* shap_prev, int16_t shap_out[kActions * kFeatures],\n"
+      "                     int16_t* p_attack_q15, bool* attack);\n\n"
       "// The two halves of monitor_step, for tests and timing.\n"
       "int32_t shap_step(int32_t agent, const int16_t features[kFeatures],\n"
       "                  int16_t shap_out[kActions * kFeatures]);\n"
       "// P(attack) at Q15 by the detector that watches `agent`; 0 when agent is not\n"
       "// 1..kAgents.\n"
-      "int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures]);\n\n"
+      "int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures],\n"
+      "                      const int16_t* shap_prev);\n\n"
       "}}  // namespace jezero::generated\n",
       q.px, q.px * q.px * q.channels, q.features, q.actions, q.agents.size(), nbg, gaps,
-      max_gap + 1, ff, q.shap_frac, thr, q.alarm_weight_q15, q.thrust_xy_max_n, q.thrust_z_max_n,
-      2 * e.gnc.words + 4 * wide_words(q),
+      max_gap + 1, ff, q.shap_frac,
+      q.detector_reads_change
+          ? ", then the kActions rows of their change since the\n// same agent's step before, "
+            "sat16(shap - shap_prev) (0 without shap_prev)"
+          : " (shap_prev is not read)",
+      q.detector_reads_change ? "true" : "false", q.detector_steps(), thr, q.alarm_weight_q15,
+      q.thrust_xy_max_n, q.thrust_z_max_n, 2 * e.gnc.words + 4 * wide_words(q),
       2 * e.monitor.words + 4 * wide_words(q) + 8 * q.actions * q.features);
   return s;
 }
@@ -543,7 +557,7 @@ std::string internal_header(const QFlight& q) {
         "                 int16_t* shap);\n",
         a.index);
   for (const QDetector& d : q.detectors)
-    s += fmt::format("int16_t {}_run(const int16_t* shap, int16_t* arena);\n", d.name);
+    s += fmt::format("int16_t {}_run(const int16_t* rows, int16_t* arena);\n", d.name);
   s += "\n}  // namespace jezero::generated\n";
   return s;
 }
@@ -623,17 +637,33 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
   s += "    default:\n"
        "      for (int i = 0; i < kActions * kFeatures; ++i) shap_out[i] = 0;\n"
        "      return kErrBadAgent;\n  }\n}\n\n";
-  s += "int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures]) {\n"
-       "  switch (agent) {\n";
+  s += "int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures],\n"
+       "                      const int16_t* shap_prev) {\n";
+  if (q.detector_reads_change) {
+    s += fmt::format(
+        "  int16_t* const rows = g_monitor_arena + {};\n"
+        "  // No step before (nullptr): a change of zero, as against itself.\n"
+        "  const int16_t* const before = shap_prev != nullptr ? shap_prev : shap;\n"
+        "  for (int i = 0; i < kActions * kFeatures; ++i) {{\n"
+        "    rows[i] = shap[i];\n"
+        "    rows[kActions * kFeatures + i] =\n"
+        "        target::sat16_32(int32_t{{shap[i]}} - int32_t{{before[i]}});\n"
+        "  }}\n",
+        e.monitor.offset.at("rows"));
+  } else {
+    s += "  const int16_t* const rows = shap;\n  (void)shap_prev;\n";
+  }
+  s += "  switch (agent) {\n";
   for (const QAgent& a : q.agents)
-    s += fmt::format("    case {}:\n      return {}_run(shap, g_monitor_arena);\n", a.index,
+    s += fmt::format("    case {}:\n      return {}_run(rows, g_monitor_arena);\n", a.index,
                      q.detector_of(a).name);
   s += "    default:\n      return 0;\n  }\n}\n\n";
   s += "int32_t monitor_step(int32_t agent, const int16_t features[kFeatures],\n"
-       "                     int16_t shap_out[kActions * kFeatures], int16_t* p_attack_q15,\n"
-       "                     bool* attack) {\n"
+       "                     const int16_t* shap_prev, int16_t shap_out[kActions * kFeatures],\n"
+       "                     int16_t* p_attack_q15, bool* attack) {\n"
        "  const int32_t status = shap_step(agent, features, shap_out);\n"
-       "  const int16_t p = status == 0 ? detector_step(agent, shap_out) : int16_t{0};\n"
+       "  const int16_t p = status == 0 ? detector_step(agent, shap_out, shap_prev) : "
+       "int16_t{0};\n"
        "  // A bad agent reads agent 1's threshold, which p = 0 never exceeds.\n"
        "  const int32_t k = status == 0 ? agent - 1 : 0;\n"
        "  *p_attack_q15 = p;\n"

@@ -243,8 +243,9 @@ std::vector<double> run_shap(const FAgent& a, const std::vector<double>& feature
 double run_detector(const FDetector& d, const std::vector<double>& shap,
                     std::vector<double>* dense1) {
   const int H = d.hidden, F = d.features;
+  const int steps = static_cast<int>(shap.size()) / F;
   std::vector<double> h(static_cast<std::size_t>(H), 0.0), c = h, pre(4 * h.size());
-  for (int t = 0; t < 3; ++t) {
+  for (int t = 0; t < steps; ++t) {
     for (int g = 0; g < 4 * H; ++g) {
       double acc = d.b[static_cast<std::size_t>(g)];
       for (int i = 0; i < F; ++i)

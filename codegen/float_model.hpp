@@ -67,6 +67,7 @@ std::vector<double> run_shap(const FAgent& a, const std::vector<double>& feature
 
 // shap: A x F row-major (row k = step k). Returns P(attack); dense1 (the ReLU
 // layer's output) is written when not null.
+// shap: the LSTM's rows, F values each (3, or 6 with the change rows).
 double run_detector(const FDetector& d, const std::vector<double>& shap,
                     std::vector<double>* dense1 = nullptr);
 

@@ -136,6 +136,11 @@ struct QFlight {
   TensorInfo shap_info;
   std::vector<QDetector> detectors;       // one for every agent, or one per agent
   std::int32_t alarm_weight_q15 = 32768;  // the executive's alarm average: newest frame's weight
+  // The detectors read the A SHAP rows, then (when true) the A rows of their
+  // change since the same agent's step before, saturated to int16
+  // (nn::Bundle::detector_reads_change).
+  bool detector_reads_change = false;
+  int detector_steps() const { return detector_reads_change ? 2 * actions : actions; }
   const QDetector& detector_of(const QAgent& a) const {
     return detectors.at(static_cast<std::size_t>(a.detector));
   }

@@ -337,10 +337,14 @@ std::vector<std::int16_t> make_table(QAct f) {
 
 namespace {
 
-// One detector's formats and proofs; its input is the SHAP format. The
-// calibration matrices set the dense layer's format.
+// One detector's formats and proofs; its input is the SHAP format (the
+// change rows too: saturated to int16, they keep the proof's input bound).
+// The calibration matrices set the dense layer's format; with the change,
+// each is read after the one before it in the list, whose frames are spread
+// over the calibration flights, so the changes are larger than a step's.
 QDetector quantise_detector(const FDetector& fd, const std::string& name, int shap_frac,
-                            const std::vector<const std::vector<double>*>& calib_shap) {
+                            const std::vector<const std::vector<double>*>& calib_shap,
+                            bool reads_change) {
   QDetector d;
   d.name = name;
   d.features = fd.features;
@@ -371,8 +375,12 @@ QDetector quantise_detector(const FDetector& fd, const std::string& name, int sh
   }
   double d1_max = 0.0;
   std::vector<double> d1;
-  for (const std::vector<double>* phi : calib_shap) {
-    run_detector(fd, *phi, &d1);
+  for (std::size_t k = 0; k < calib_shap.size(); ++k) {
+    std::vector<double> rows = *calib_shap[k];
+    if (reads_change)
+      for (std::size_t i = 0; i < calib_shap[k]->size(); ++i)
+        rows.push_back(k == 0 ? 0.0 : (*calib_shap[k])[i] - (*calib_shap[k - 1])[i]);
+    run_detector(fd, rows, &d1);
     d1_max = std::max(d1_max, max_abs(d1));
   }
   d.head.push_back(make_layer(QLayer::Kind::Dense, d.name + ".dense0", fd.head[0].in,
@@ -404,13 +412,6 @@ QDetector quantise_detector(const FDetector& fd, const std::string& name, int sh
 Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibration,
                    const QuantiseOptions& opt) {
   if (calibration.empty()) throw InputError("calibration", "", "no calibration frames");
-  // The flight code's detector reads one step's SHAP matrix; the change
-  // input (bundle format 7) is measured in the trainer but not emitted yet.
-  if (b.detector_reads_change)
-    throw InputError(std::string(nn::kManifestFile), "detector.reads",
-                     "\"shap\" (the flight code generator does not emit detectors that read the "
-                     "change since the step before yet; train them with [detector] input = "
-                     "\"shap\" to generate flight code)");
   check_bands(b);
   Quantised out;
   QFlight& q = out.q;
@@ -608,6 +609,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
                      std::numeric_limits<double>::quiet_NaN());
 
   q.alarm_weight_q15 = static_cast<std::int32_t>(std::lround(b.alarm_average_weight * 32768.0));
+  q.detector_reads_change = b.detector_reads_change;
   // Detectors: one for every agent, or agent k's own, each calibrated on
   // the SHAP matrices of the agents it watches.
   for (QAgent& a : q.agents) a.detector = static_cast<int>(b.detector_index(a.index));
@@ -617,8 +619,9 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       if (q.agents[ai].detector == static_cast<int>(k))
         for (const auto& phi : calib_shap[ai]) watched.push_back(&phi);
     out.detectors.push_back(float_detector(b, k));
-    q.detectors.push_back(quantise_detector(
-        out.detectors.back(), nn::detector_name(k, b.detectors.size()), q.shap_frac, watched));
+    q.detectors.push_back(quantise_detector(out.detectors.back(),
+                                            nn::detector_name(k, b.detectors.size()), q.shap_frac,
+                                            watched, b.detector_reads_change));
     q.detectors.back().attack_threshold_q15 = q16(b.detectors[k].threshold, 15);
   }
 
@@ -637,13 +640,17 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
   };
   for (QAgent& a : q.agents) {
     ref::SatCount sat;
+    // The previous matrix the detector reads: the agent's last one judged.
+    std::vector<std::int16_t> s_prev;
     for (std::size_t i = 0; i < calibration.size(); ++i) {
       ref::agent(q, a, calibration[i].t.data(), calibration[i].prev.data(), f.data(), act.data(),
                  &sat);
       if (i % every != 0) continue;
       ref::shap(q, a, f.data(), s.data(), &sat);
       bool attack = false;
-      ref::detector(q, a.index, s.data(), &attack, &sat_monitor);
+      ref::detector(q, a.index, s.data(), s_prev.empty() ? nullptr : s_prev.data(), &attack,
+                    &sat_monitor);
+      s_prev = s;
       auto& e = sat_monitor.by_tensor["shap"];
       for (std::int16_t v : s) e.first += v == 32767 || v == -32768 ? 1 : 0;
       e.second += static_cast<std::int64_t>(s.size());

@@ -254,16 +254,30 @@ void shap(const QFlight& q, const QAgent& a, const std::int16_t* features, std::
     out[i] = saturate(round_shift(acc[i], shift), sat, "shap");
 }
 
-std::int16_t detector(const QFlight& q, int agent, const std::int16_t* shap_values, bool* attack,
-                      SatCount* sat) {
+std::vector<std::int16_t> detector_rows(const QFlight& q, const std::int16_t* shap,
+                                        const std::int16_t* shap_prev, SatCount* sat) {
+  const int n = q.actions * q.features;
+  std::vector<std::int16_t> x(shap, shap + n);
+  if (!q.detector_reads_change) return x;
+  for (int i = 0; i < n; ++i)
+    x.push_back(shap_prev == nullptr
+                    ? std::int16_t{0}
+                    : saturate(std::int64_t{shap[i]} - shap_prev[i], sat, "shap.change"));
+  return x;
+}
+
+std::int16_t detector(const QFlight& q, int agent, const std::int16_t* shap,
+                      const std::int16_t* shap_prev, bool* attack, SatCount* sat) {
   *attack = false;
   if (agent < 1 || agent > static_cast<int>(q.agents.size())) return 0;
   const QDetector& d = q.detector_of(q.agents[static_cast<std::size_t>(agent - 1)]);
   const std::string gates = d.name + ".gates", cell = d.name + ".c", hidden = d.name + ".h";
   const int H = d.hidden, F = d.features;
+  const std::vector<std::int16_t> rows = detector_rows(q, shap, shap_prev, sat);
+  const std::int16_t* shap_values = rows.data();
   std::vector<std::int64_t> h(static_cast<std::size_t>(H), 0), c = h;
   std::vector<std::int64_t> gate(static_cast<std::size_t>(4 * H));
-  for (int t = 0; t < 3; ++t) {
+  for (int t = 0; t < q.detector_steps(); ++t) {
     for (int g = 0; g < 4 * H; ++g) {
       std::int64_t acc = d.b[static_cast<std::size_t>(g)];
       for (int i = 0; i < F; ++i)

@@ -45,9 +45,15 @@ void shap(const QFlight& q, const QAgent& a, const std::int16_t* features, std::
           SatCount* sat = nullptr);
 // P(attack) in Q15 from agent `agent`'s A x F SHAP values, by the detector
 // that watches it; *attack = p > that detector's threshold. 0 and no attack for an agent
-// not in 1..agents (as the generated detector_step).
-std::int16_t detector(const QFlight& q, int agent, const std::int16_t* shap, bool* attack,
-                      SatCount* sat = nullptr);
+// not in 1..agents (as the generated detector_step). shap_prev: the same
+// agent's values one step before, or nullptr (a change of zero); read only
+// when q.detector_reads_change.
+std::int16_t detector(const QFlight& q, int agent, const std::int16_t* shap,
+                      const std::int16_t* shap_prev, bool* attack, SatCount* sat = nullptr);
+// The detector's input rows: the A x F values, then (q.detector_reads_change)
+// their change, sat16(shap - shap_prev), 0 without shap_prev.
+std::vector<std::int16_t> detector_rows(const QFlight& q, const std::int16_t* shap,
+                                        const std::int16_t* shap_prev, SatCount* sat = nullptr);
 
 // 1-based agent index flying at this altitude.
 int select_agent(const QFlight& q, std::int32_t altitude_cm);

@@ -25,6 +25,9 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
     ae.index = a.index;
     const double ff = std::ldexp(1.0, -a.extractor.back().out_frac);
     double sum = 0.0, shap_sum = 0.0;
+    // The detector's previous matrices (float and fixed): the last ones judged.
+    std::vector<double> phi_last;
+    std::vector<std::int16_t> s_last;
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const FAgentTrace t = run_agent(fa, frames[i].t.data(), frames[i].prev.data());
       ref::agent(q, a, frames[i].t.data(), frames[i].prev.data(), f.data(), act.data());
@@ -66,12 +69,25 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
       }
       bool attack = false;
       const FDetector& fdet = qz.detectors.at(static_cast<std::size_t>(a.detector));
-      const double p = run_detector(fdet, phi);
-      const double pq = ref::detector(q, a.index, s.data(), &attack) / 32768.0;
+      // Detectors that read the change get the float and the fixed rows of
+      // the change since the frame judged before (none at the first).
+      const auto with_change = [&](std::vector<double> x, const std::vector<double>& before) {
+        if (!q.detector_reads_change) return x;
+        const std::size_t n = x.size();
+        for (std::size_t j = 0; j < n; ++j) x.push_back(before.empty() ? 0.0 : x[j] - before[j]);
+        return x;
+      };
+      const double p = run_detector(fdet, with_change(phi, phi_last));
+      const double pq =
+          ref::detector(q, a.index, s.data(), s_last.empty() ? nullptr : s_last.data(), &attack) /
+          32768.0;
       ae.p_attack_max = std::max(ae.p_attack_max, std::abs(p - pq));
-      std::vector<double> sq(s.size());
+      std::vector<double> sq(s.size()), sq_last;
       for (std::size_t j = 0; j < s.size(); ++j) sq[j] = s[j] * sf;
-      const double p_on_fixed = run_detector(fdet, sq);
+      for (const std::int16_t v : s_last) sq_last.push_back(v * sf);
+      const double p_on_fixed = run_detector(fdet, with_change(sq, sq_last));
+      phi_last = phi;
+      s_last = s;
       ae.p_attack_from_shap_max = std::max(ae.p_attack_from_shap_max, std::abs(p_on_fixed - p));
       ae.p_attack_detector_own_max =
           std::max(ae.p_attack_detector_own_max, std::abs(pq - p_on_fixed));

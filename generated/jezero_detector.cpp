@@ -5788,7 +5788,7 @@ const int64_t kDet3Dense1B[1] = {
 
 }  // namespace
 
-int16_t detector1_run(const int16_t* shap, int16_t* arena) {
+int16_t detector1_run(const int16_t* rows, int16_t* arena) {
   int16_t* const h = arena + 0;
   int16_t* const c = arena + 64;
   int16_t* const gates = arena + 128;
@@ -5796,14 +5796,14 @@ int16_t detector1_run(const int16_t* shap, int16_t* arena) {
   int16_t* const d1 = arena + 416;
   target::zero_all16<64>(h);
   target::zero_all16<64>(c);
-  for (int t = 0; t < 3; ++t)
-    target::lstm_step<16, 64, target::LstmPlan::Split32>(shap + t * 16, kDet1W, kDet1R, kDet1B, 11, kSigmoidTable, kTanhTable, h, c, gates);
+  for (int t = 0; t < kDetectorSteps; ++t)
+    target::lstm_step<16, 64, target::LstmPlan::Split32>(rows + t * 16, kDet1W, kDet1R, kDet1B, 11, kSigmoidTable, kTanhTable, h, c, gates);
   target::dense<64, 32, int64_t, 64, true>(h, kDet1Dense0W, kDet1Dense0B, 17, Act::Relu, d0);
   target::dense<32, 1, int64_t, 32, true>(d0, kDet1Dense1W, kDet1Dense1B, 15, Act::None, d1);
   return target::table_lookup(kSigmoidTable, d1[0]);
 }
 
-int16_t detector2_run(const int16_t* shap, int16_t* arena) {
+int16_t detector2_run(const int16_t* rows, int16_t* arena) {
   int16_t* const h = arena + 0;
   int16_t* const c = arena + 64;
   int16_t* const gates = arena + 128;
@@ -5811,14 +5811,14 @@ int16_t detector2_run(const int16_t* shap, int16_t* arena) {
   int16_t* const d1 = arena + 416;
   target::zero_all16<64>(h);
   target::zero_all16<64>(c);
-  for (int t = 0; t < 3; ++t)
-    target::lstm_step<16, 64, target::LstmPlan::Split32>(shap + t * 16, kDet2W, kDet2R, kDet2B, 12, kSigmoidTable, kTanhTable, h, c, gates);
+  for (int t = 0; t < kDetectorSteps; ++t)
+    target::lstm_step<16, 64, target::LstmPlan::Split32>(rows + t * 16, kDet2W, kDet2R, kDet2B, 12, kSigmoidTable, kTanhTable, h, c, gates);
   target::dense<64, 32, int64_t, 64, true>(h, kDet2Dense0W, kDet2Dense0B, 16, Act::Relu, d0);
   target::dense<32, 1, int64_t, 32, true>(d0, kDet2Dense1W, kDet2Dense1B, 16, Act::None, d1);
   return target::table_lookup(kSigmoidTable, d1[0]);
 }
 
-int16_t detector3_run(const int16_t* shap, int16_t* arena) {
+int16_t detector3_run(const int16_t* rows, int16_t* arena) {
   int16_t* const h = arena + 0;
   int16_t* const c = arena + 64;
   int16_t* const gates = arena + 128;
@@ -5826,8 +5826,8 @@ int16_t detector3_run(const int16_t* shap, int16_t* arena) {
   int16_t* const d1 = arena + 416;
   target::zero_all16<64>(h);
   target::zero_all16<64>(c);
-  for (int t = 0; t < 3; ++t)
-    target::lstm_step<16, 64, target::LstmPlan::Split32>(shap + t * 16, kDet3W, kDet3R, kDet3B, 11, kSigmoidTable, kTanhTable, h, c, gates);
+  for (int t = 0; t < kDetectorSteps; ++t)
+    target::lstm_step<16, 64, target::LstmPlan::Split32>(rows + t * 16, kDet3W, kDet3R, kDet3B, 11, kSigmoidTable, kTanhTable, h, c, gates);
   target::dense<64, 32, int64_t, 64, true>(h, kDet3Dense0W, kDet3Dense0B, 16, Act::Relu, d0);
   target::dense<32, 1, int64_t, 32, true>(d0, kDet3Dense1W, kDet3Dense1B, 16, Act::None, d1);
   return target::table_lookup(kSigmoidTable, d1[0]);

@@ -78,24 +78,27 @@ int32_t shap_step(int32_t agent, const int16_t features[kFeatures],
   }
 }
 
-int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures]) {
+int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures],
+                      const int16_t* shap_prev) {
+  const int16_t* const rows = shap;
+  (void)shap_prev;
   switch (agent) {
     case 1:
-      return detector1_run(shap, g_monitor_arena);
+      return detector1_run(rows, g_monitor_arena);
     case 2:
-      return detector2_run(shap, g_monitor_arena);
+      return detector2_run(rows, g_monitor_arena);
     case 3:
-      return detector3_run(shap, g_monitor_arena);
+      return detector3_run(rows, g_monitor_arena);
     default:
       return 0;
   }
 }
 
 int32_t monitor_step(int32_t agent, const int16_t features[kFeatures],
-                     int16_t shap_out[kActions * kFeatures], int16_t* p_attack_q15,
-                     bool* attack) {
+                     const int16_t* shap_prev, int16_t shap_out[kActions * kFeatures],
+                     int16_t* p_attack_q15, bool* attack) {
   const int32_t status = shap_step(agent, features, shap_out);
-  const int16_t p = status == 0 ? detector_step(agent, shap_out) : int16_t{0};
+  const int16_t p = status == 0 ? detector_step(agent, shap_out, shap_prev) : int16_t{0};
   // A bad agent reads agent 1's threshold, which p = 0 never exceeds.
   const int32_t k = status == 0 ? agent - 1 : 0;
   *p_attack_q15 = p;

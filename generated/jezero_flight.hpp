@@ -26,6 +26,9 @@ inline constexpr int kFeaturesFrac[kAgents] = {12, 12, 12};  // features of agen
 inline constexpr int kActionsFrac = 15;                   // actions in [-1, 1] at Q15
 inline constexpr int kShapFrac = 11;                       // SHAP values at Q(kShapFrac)
 inline constexpr int kAttackFrac = 15;                    // P(attack) at Q15
+// The detectors read the kActions SHAP rows (shap_prev is not read).
+inline constexpr bool kDetectorReadsChange = false;
+inline constexpr int kDetectorSteps = 3;  // LSTM steps per judgement
 // Agent k's monitor declares an attack when P(attack) > kAttackThresholdQ15[k-1]
 // (the threshold of the detector that watches it).
 inline constexpr int16_t kAttackThresholdQ15[kAgents] = {32263, 31093, 31667};
@@ -51,16 +54,19 @@ int32_t gnc_step(const uint8_t frame_t[kFrameBytes], const uint8_t frame_prev[kF
 
 // Monitor task (core 1): DeepSHAP of the agent's head at `features`
 // (shap_out[a * kFeatures + i]: action a, feature i) and the LSTM detector.
+// shap_prev: this agent's shap_out of the step before, or nullptr at a
+// descent's first step and at a hand-over (read when kDetectorReadsChange).
 // Returns 0, or kErrBadAgent (outputs zeroed) when agent is not 1..kAgents.
 int32_t monitor_step(int32_t agent, const int16_t features[kFeatures],
-                     int16_t shap_out[kActions * kFeatures], int16_t* p_attack_q15,
-                     bool* attack);
+                     const int16_t* shap_prev, int16_t shap_out[kActions * kFeatures],
+                     int16_t* p_attack_q15, bool* attack);
 
 // The two halves of monitor_step, for tests and timing.
 int32_t shap_step(int32_t agent, const int16_t features[kFeatures],
                   int16_t shap_out[kActions * kFeatures]);
 // P(attack) at Q15 by the detector that watches `agent`; 0 when agent is not
 // 1..kAgents.
-int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures]);
+int16_t detector_step(int32_t agent, const int16_t shap[kActions * kFeatures],
+                      const int16_t* shap_prev);
 
 }  // namespace jezero::generated

@@ -32,8 +32,8 @@ void agent3_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* 
 void agent3_head(const int16_t* features, int16_t* trace, int32_t* wide);
 void agent3_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t* acc,
                  int16_t* shap);
-int16_t detector1_run(const int16_t* shap, int16_t* arena);
-int16_t detector2_run(const int16_t* shap, int16_t* arena);
-int16_t detector3_run(const int16_t* shap, int16_t* arena);
+int16_t detector1_run(const int16_t* rows, int16_t* arena);
+int16_t detector2_run(const int16_t* rows, int16_t* arena);
+int16_t detector3_run(const int16_t* rows, int16_t* arena);
 
 }  // namespace jezero::generated

@@ -508,11 +508,12 @@ Bundle read_bundle(const fs::path& dir) {
 
 Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
                           int background_samples, const std::vector<int>& frame_gap_steps,
-                          bool per_agent_detectors) {
+                          bool per_agent_detectors, bool detectors_read_change) {
   arch.validate();
   Rng rng(seed);
   Bundle b;
   b.arch = arch;
+  b.detector_reads_change = detectors_read_change;
   const auto bands = default_bands(400.0, 30.0, agents);
   std::vector<Actor<float>> actors;
   for (int k = 1; k <= agents; ++k) {
@@ -535,7 +536,7 @@ Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents,
     Detector<float> det(arch);
     det.init(rng);
     const std::string name = detector_name(k, count);
-    b.detectors.push_back({name + ".onnx", detector_graph(det, name)});
+    b.detectors.push_back({name + ".onnx", detector_graph(det, name, b.detector_steps())});
   };
   b.detectors.clear();
   add_detector(0);

@@ -118,10 +118,12 @@ std::string detector_name(std::size_t k, std::size_t count);
 // code generator can start before training exists and tests use tiny ones.
 // Agent k's background is the features of agent k on random frames; its
 // frame gap is frame_gap_steps[k-1] (1 where the list ends). With
-// per_agent_detectors, each agent gets its own detector (detectorK.onnx).
+// per_agent_detectors, each agent gets its own detector (detectorK.onnx);
+// with detectors_read_change, they read the SHAP rows and their change (the
+// same weights: only the sequence they read is longer).
 Bundle make_random_bundle(const ArchSpec& arch, std::uint64_t seed, int agents = 3,
                           int background_samples = 64, const std::vector<int>& frame_gap_steps = {},
-                          bool per_agent_detectors = false);
+                          bool per_agent_detectors = false, bool detectors_read_change = false);
 
 // The default altitude bands of agents 1..3 (scenario [episode]): above
 // agent1_above_m, between, below agent3_below_m.

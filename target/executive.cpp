@@ -44,7 +44,13 @@ bool MonitorTask::activate() {
   last_cycle_ = in.cycle;
   DecisionMessage& d = links_.decision.back();
   d.cycle = in.cycle;
-  d.status = gen::monitor_step(in.agent, in.features, d.shap, &d.p_attack_q15, &d.attack);
+  const bool chained = before_valid_ && before_agent_ == in.agent && before_cycle_ + 1U == in.cycle;
+  d.status = gen::monitor_step(in.agent, in.features, chained ? before_ : nullptr, d.shap,
+                               &d.p_attack_q15, &d.attack);
+  before_valid_ = d.status == 0;
+  before_agent_ = in.agent;
+  before_cycle_ = in.cycle;
+  for (int i = 0; i < gen::kActions * gen::kFeatures; ++i) before_[i] = d.shap[i];
   // The decision is on the average of P, at the agent's detector's
   // threshold; a refused agent (status != 0) leaves the average alone.
   if (d.status == 0) {

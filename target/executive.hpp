@@ -6,8 +6,9 @@
 //     of kFrameHistory frames), extractor and actor head (generated
 //     gnc_step); hands the agent and its 16 features to the monitor.
 //   MonitorTask (core 1): DeepSHAP of that agent's head and the LSTM detector
-//     (generated monitor_step) on the newest features; hands the decision
-//     back, which the GNC task reports with its next command.
+//     (generated monitor_step) on the newest features and, for detectors
+//     that read it, the change since the same agent's previous cycle; hands
+//     the decision back, which the GNC task reports with its next command.
 // The two exchange data only through Handover (wait-free, no lock), so a
 // slow or stopped monitor never delays the thrust command. Every buffer is
 // a fixed array sized by the generated constants; the objects are meant to
@@ -106,12 +107,22 @@ class MonitorTask {
   // Cycles the GNC task ran that the monitor never judged (it fell behind).
   std::uint32_t skipped() const { return skipped_; }
   const DecisionMessage& last() const { return last_; }
-  // Harness support: the next descent starts the alarm average again.
-  void restart() { filter_.reset(); }
+  // Harness support: the next descent starts the alarm average again, and
+  // its first judgement has no step before.
+  void restart() {
+    filter_.reset();
+    before_valid_ = false;
+  }
 
  private:
   Links& links_;
   AlarmFilter filter_{};
+  // The last judged matrix: the detector reads the change since it when it
+  // was the same agent's, one GNC cycle before (kDetectorReadsChange).
+  std::int16_t before_[gen::kActions * gen::kFeatures] = {};
+  std::int32_t before_agent_ = 0;
+  std::uint32_t before_cycle_ = 0;
+  bool before_valid_ = false;
   DecisionMessage last_{};
   std::uint32_t last_cycle_ = 0;
   std::uint32_t judged_ = 0, idle_ = 0, skipped_ = 0;

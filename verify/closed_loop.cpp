@@ -136,6 +136,7 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
     detector_of_.push_back(bundle.detector_index(a.index));
     threshold_.push_back(bundle.detector_threshold(a.index));
     alarm_weight_ = bundle.alarm_average_weight;
+    reads_change_ = bundle.detector_reads_change;
     actors_.push_back(nn::actor_from_graph(a.graph, bundle.arch, a.file));
     heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
     backgrounds_.push_back(a.background);
@@ -145,16 +146,25 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
   shap_q_.resize(static_cast<std::size_t>(c.actions * c.features));
 }
 
-ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vector<float>& f) {
+ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vector<float>& f,
+                                                     const nn::Mat<double>* before,
+                                                     nn::Mat<double>& phi) {
   nn::Vec<double> x(static_cast<Eigen::Index>(f.size()));
   for (std::size_t i = 0; i < f.size(); ++i) x(static_cast<Eigen::Index>(i)) = f[i];
-  const nn::Mat<double> phi = nn::deep_shap(heads_.at(static_cast<std::size_t>(agent - 1)), x,
-                                            backgrounds_.at(static_cast<std::size_t>(agent - 1)));
+  phi = nn::deep_shap(heads_.at(static_cast<std::size_t>(agent - 1)), x,
+                      backgrounds_.at(static_cast<std::size_t>(agent - 1)));
   const int F = static_cast<int>(phi.cols());
-  // Detector input [3, 1, F]: row k holds the SHAP values of action k.
-  nn::Value<double> s{{3, 1, F}, std::vector<double>(static_cast<std::size_t>(3 * F))};
+  // Detector input [3, 1, F]: row k holds the SHAP values of action k; a
+  // detector that reads the change then gets rows 3..5, their change.
+  const int steps = reads_change_ ? 6 : 3;
+  nn::Value<double> s{{steps, 1, F}, std::vector<double>(static_cast<std::size_t>(steps * F))};
   for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < F; ++i) s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
+    for (int i = 0; i < F; ++i) {
+      s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
+      if (reads_change_)
+        s.data[static_cast<std::size_t>((3 + k) * F + i)] =
+            before == nullptr ? 0.0 : phi(k, i) - (*before)(k, i);
+    }
   nn::Runner<double>& det = detectors_[detector_of_.at(static_cast<std::size_t>(agent - 1))];
   const double p = det.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0];
   return {p, p > threshold_.at(static_cast<std::size_t>(agent - 1))};
@@ -184,6 +194,15 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
   target::AlarmFilter fixed_alarm;
   FloatAlarm float_alarm;
   const shim::FlightConstants& c = lib_.constants();
+  if ((c.detector_reads_change != 0) != reads_change_)
+    throw std::runtime_error("the flight library and the bundle read different detector inputs");
+  // The matrices the detectors judged last, and where: a detector that reads
+  // the change gets the same agent's of the step before, else none. Such a
+  // detector also runs on the step before each judged one, untallied.
+  std::vector<std::int16_t> shap_before(shap_q_.size());
+  nn::Mat<double> phi, phi_before;
+  int before_step = -2, before_fixed_agent = 0, before_float_agent = 0;
+  const int every = std::max(1, settings_.detector_every);
   while (!env_.done()) {
     copy_frame(env_.observation().current, frame_t_);
     copy_frame(env_.observation().previous, frame_prev_);
@@ -200,22 +219,37 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
     const std::int32_t fixed_agent =
         lib_.gnc_step(frame_t_.data(), frame_prev_.data(), altitude_cm(env_.state().p_m.z()),
                       features_q_.data(), actions_q_.data());
-    if (env_.steps() % std::max(1, settings_.detector_every) == 0) {
+    const int step = env_.steps();
+    const bool judged = step % every == 0;
+    if (judged || (reads_change_ && (step + 1) % every == 0)) {
       std::int16_t p_q15 = 0;
       bool frame_attack = false;
-      if (lib_.monitor_step(fixed_agent, features_q_.data(), shap_q_.data(), &p_q15,
-                            &frame_attack) != 0)
+      const bool chained = before_step + 1 == step;
+      if (lib_.monitor_step(
+              fixed_agent, features_q_.data(),
+              chained && before_fixed_agent == fixed_agent ? shap_before.data() : nullptr,
+              shap_q_.data(), &p_q15, &frame_attack) != 0)
         throw std::runtime_error(fmt::format("monitor_step refused agent {}", fixed_agent));
-      const bool fixed_attack =
-          fixed_alarm.update(p_q15, c.alarm_weight_q15) > c.attack_threshold_q15[fixed_agent - 1];
-      FloatDecision fd = float_detector(agent, frame_actor_.features());
-      fd.attack = float_alarm.update(fd.p_attack, alarm_weight_,
-                                     threshold_.at(static_cast<std::size_t>(agent - 1)));
-      ++t.detector_steps;
-      t.detector_agree += fd.attack == fixed_attack ? 1 : 0;
-      t.float_flags += fd.attack ? 1 : 0;
-      t.fixed_flags += fixed_attack ? 1 : 0;
-      t.p_attack_error_max = std::max(t.p_attack_error_max, std::abs(p_q15 / p_one - fd.p_attack));
+      FloatDecision fd =
+          float_detector(agent, frame_actor_.features(),
+                         chained && before_float_agent == agent ? &phi_before : nullptr, phi);
+      shap_before = shap_q_;
+      phi_before = phi;
+      before_step = step;
+      before_fixed_agent = fixed_agent;
+      before_float_agent = agent;
+      if (judged) {
+        const bool fixed_attack =
+            fixed_alarm.update(p_q15, c.alarm_weight_q15) > c.attack_threshold_q15[fixed_agent - 1];
+        fd.attack = float_alarm.update(fd.p_attack, alarm_weight_,
+                                       threshold_.at(static_cast<std::size_t>(agent - 1)));
+        ++t.detector_steps;
+        t.detector_agree += fd.attack == fixed_attack ? 1 : 0;
+        t.float_flags += fd.attack ? 1 : 0;
+        t.fixed_flags += fixed_attack ? 1 : 0;
+        t.p_attack_error_max =
+            std::max(t.p_attack_error_max, std::abs(p_q15 / p_one - fd.p_attack));
+      }
     }
 
     Eigen::Vector3d a_float, a_fixed;

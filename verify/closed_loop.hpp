@@ -84,7 +84,11 @@ class ClosedLoop {
     double p_attack = 0;
     bool attack = false;
   };
-  FloatDecision float_detector(int agent, const std::vector<float>& features);
+  // The float detector on agent `agent`'s features; phi_out gets their SHAP
+  // matrix. before: the same agent's matrix one step before, or nullptr (a
+  // change of zero), read when the bundle's detectors read the change.
+  FloatDecision float_detector(int agent, const std::vector<float>& features,
+                               const nn::Mat<double>* before, nn::Mat<double>& phi_out);
   // The float twin of target::AlarmFilter (NaN: no frame yet this descent).
   struct FloatAlarm {
     double average = std::numeric_limits<double>::quiet_NaN();
@@ -100,8 +104,8 @@ class ClosedLoop {
   std::vector<std::size_t> detector_of_;
   std::vector<nn::Background> backgrounds_;  // agent k's DeepSHAP background
   std::vector<double> threshold_;
-  double alarm_weight_ = 1.0;  // the bundle's alarm_average_weight            // [k - 1]: agent k's
-                               // detector's alarm threshold
+  double alarm_weight_ = 1.0;  // the bundle's alarm_average_weight
+  bool reads_change_ = false;  // the bundle's detector_reads_change
   nn::ActionScaling scaling_;
   trainer::FrameActor frame_actor_;
   std::vector<std::uint8_t> frame_t_, frame_prev_;

@@ -45,10 +45,12 @@ class FlightLibrary {
                         std::int16_t* actions_out) const {
     return gnc_(frame_t, frame_prev, altitude_cm, features_out, actions_out);
   }
+  // shap_prev: the agent's shap_out of the step before, or nullptr (the
+  // generated monitor_step's).
   std::int32_t monitor_step(std::int32_t agent, const std::int16_t* features,
-                            std::int16_t* shap_out, std::int16_t* p_attack_q15,
-                            bool* attack) const {
-    return monitor_(agent, features, shap_out, p_attack_q15, attack);
+                            const std::int16_t* shap_prev, std::int16_t* shap_out,
+                            std::int16_t* p_attack_q15, bool* attack) const {
+    return monitor_(agent, features, shap_prev, shap_out, p_attack_q15, attack);
   }
   std::int32_t select_agent(std::int32_t altitude_cm) const { return select_(altitude_cm); }
 

@@ -90,8 +90,8 @@ PY
 "$jezero" experiment table5 "$work/bundle" --data "$work/data-benign" --out "$work/out-benign" > /dev/null
 
 # Detectors that read the change since the step before: the bundle says so,
-# Table 5 and table6 feed them the frame before, and the code generator,
-# which does not emit them yet, refuses the bundle by the manifest's key.
+# Table 5 and table6 feed them the frame before, and the generated flight
+# code reads it.
 sed -e 's/^input = .*/input = "shap_and_change"/' "$work/configs/tiny.toml" > "$work/configs/change.toml"
 cp -r "$work/bundle" "$work/bundle-change"
 "$jezero" train-detector "$work/bundle-change" --scenario "$work/configs/change.toml" --data "$work/data" --stage detector
@@ -101,11 +101,9 @@ grep -q '"input": "shap_and_change"' "$work/data/detector_report.json"
 "$jezero" experiment table6 "$work/bundle-change" --scenario "$work/configs/change.toml" --navigation-flights 2 \
     --out "$work/out-change" > /dev/null
 [ -s "$work/out-change/table6.json" ]
-if "$jezero" codegen "$work/bundle-change" --out "$work/gen-change" --calibration synthetic --frames 4 \
-    > "$work/gen-change.txt" 2>&1; then
-  echo "generate accepted a detector that reads the change"; exit 1
-fi
-grep -q "detector.reads" "$work/gen-change.txt" || { cat "$work/gen-change.txt"; exit 1; }
+"$jezero" codegen "$work/bundle-change" --out "$work/gen-change" --calibration synthetic --frames 4 > /dev/null
+grep -q "inline constexpr bool kDetectorReadsChange = true;" "$work/gen-change/jezero_flight.hpp"
+grep -q "inline constexpr int kDetectorSteps = 6;" "$work/gen-change/jezero_flight.hpp"
 "$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --navigation-flights 6 --out "$work/out" --frames > "$work/t6.txt"
 grep -q "48.67 %" "$work/t6.txt"
 for f in table5.md table5.json table6.md table6.json; do

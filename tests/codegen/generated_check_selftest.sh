@@ -24,7 +24,7 @@ regenerate && echo "// stray" > "$work/generated/notes.txt"
 must_fail "an extra file"
 regenerate && rm "$work/generated/jezero_tables.cpp"
 must_fail "a missing file"
-regenerate && sed -i 's/"threshold": 0.5/"threshold": 0.25/' "$work/bundle/manifest.json"
+regenerate && sed -i 's/"alarm_average_weight": 1.0/"alarm_average_weight": 0.5/' "$work/bundle/manifest.json"
 # Only the manifest changed (its hash is in every banner): still a valid bundle.
 must_fail "a changed bundle"
 set +e

@@ -124,7 +124,7 @@ TEST(BitExact, Detector) {
   const QFlight& q = testing::tiny().quantised.q;
   Rng r{777};
   constexpr int N = gen::kActions * gen::kFeatures;
-  std::int16_t s[N];
+  std::int16_t s[N], last[N] = {};
   for (int n = 0; n < kInputs; ++n) {
     const int kind = n % 4;
     for (int i = 0; i < N; ++i)
@@ -133,18 +133,61 @@ TEST(BitExact, Detector) {
              : kind == 2 ? static_cast<std::int16_t>(static_cast<int>(r.next() % 201) - 100)
                          : static_cast<std::int16_t>((n & 1) ? 32767 : -32768);
     for (int agent = 1; agent <= gen::kAgents; ++agent) {
-      bool attack_ref = false;
-      const std::int16_t p_ref = ref::detector(q, agent, s, &attack_ref);
-      ASSERT_EQ(gen::detector_step(agent, s), p_ref)
-          << "agent " << agent << " input " << n << "\nshap " << dump(s, N);
-      ASSERT_EQ(p_ref > gen::kAttackThresholdQ15[agent - 1], attack_ref);
+      // No step before, and the input before as the step before (the
+      // extremes' changes saturate).
+      for (const std::int16_t* before :
+           {static_cast<const std::int16_t*>(nullptr), static_cast<const std::int16_t*>(last)}) {
+        bool attack_ref = false;
+        const std::int16_t p_ref = ref::detector(q, agent, s, before, &attack_ref);
+        ASSERT_EQ(gen::detector_step(agent, s, before), p_ref)
+            << "agent " << agent << " input " << n << (before ? " after the one before" : "")
+            << "\nshap " << dump(s, N);
+        ASSERT_EQ(p_ref > gen::kAttackThresholdQ15[agent - 1], attack_ref);
+      }
     }
+    std::copy(s, s + N, last);
   }
   bool attack = true;
-  EXPECT_EQ(ref::detector(q, 0, s, &attack), 0);
+  EXPECT_EQ(ref::detector(q, 0, s, last, &attack), 0);
   EXPECT_FALSE(attack);
-  EXPECT_EQ(gen::detector_step(0, s), 0);
-  EXPECT_EQ(gen::detector_step(gen::kAgents + 1, s), 0);
+  EXPECT_EQ(gen::detector_step(0, s, last), 0);
+  EXPECT_EQ(gen::detector_step(gen::kAgents + 1, s, nullptr), 0);
+}
+
+// The fixture's detectors read the change since the step before: the step
+// before changes P, no step before is a change of zero (as against itself),
+// and the change saturates at int16.
+TEST(BitExact, DetectorReadsTheChange) {
+  const QFlight& q = testing::tiny().quantised.q;
+  ASSERT_TRUE(q.detector_reads_change);
+  ASSERT_TRUE(gen::kDetectorReadsChange);
+  ASSERT_EQ(gen::kDetectorSteps, 2 * gen::kActions);
+  constexpr int N = gen::kActions * gen::kFeatures;
+  Rng r{99};
+  std::int16_t s[N], before[N], lo[N], hi[N];
+  int differ = 0;
+  for (int n = 0; n < 32; ++n) {
+    for (int i = 0; i < N; ++i) {
+      s[i] = static_cast<std::int16_t>(static_cast<int>(r.next() % 4001) - 2000);
+      before[i] = static_cast<std::int16_t>(static_cast<int>(r.next() % 4001) - 2000);
+    }
+    differ += gen::detector_step(1, s, before) != gen::detector_step(1, s, nullptr) ? 1 : 0;
+    EXPECT_EQ(gen::detector_step(1, s, s), gen::detector_step(1, s, nullptr));
+  }
+  // The tiny random detector's P often sits at a table's end; a quarter of
+  // the pairs move it.
+  EXPECT_GE(differ, 8);
+  for (int i = 0; i < N; ++i) {
+    hi[i] = 32767;
+    lo[i] = -32768;
+  }
+  const std::vector<std::int16_t> rows = ref::detector_rows(q, hi, lo);
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(2 * N));
+  EXPECT_EQ(rows[N], 32767);  // 32767 - (-32768) saturates
+  EXPECT_EQ(ref::detector_rows(q, lo, hi)[N], -32768);
+  EXPECT_EQ(ref::detector_rows(q, hi, nullptr)[N], 0);
+  bool attack = false;
+  EXPECT_EQ(gen::detector_step(2, hi, lo), ref::detector(q, 2, hi, lo, &attack));
 }
 
 // The fixture's detectors are one per agent: each agent's decision is its
@@ -159,7 +202,7 @@ TEST(BitExact, EachAgentHasItsOwnDetector) {
   for (int n = 0; n < 32; ++n) {
     for (int i = 0; i < N; ++i)
       s[i] = static_cast<std::int16_t>(static_cast<int>(r.next() % 4001) - 2000);
-    differ += gen::detector_step(1, s) != gen::detector_step(2, s) ? 1 : 0;
+    differ += gen::detector_step(1, s, nullptr) != gen::detector_step(2, s, nullptr) ? 1 : 0;
   }
   EXPECT_GT(differ, 16);
 }
@@ -176,12 +219,18 @@ TEST(BitExact, MonitorStepAndAgentSwitch) {
   for (int i = 0; i < gen::kFeatures; ++i) x[i] = static_cast<std::int16_t>(1000 * i - 7000);
   std::int16_t p = 0;
   bool attack = false;
-  ASSERT_EQ(gen::monitor_step(2, x, shap, &p, &attack), 0);
+  std::int16_t before[gen::kActions * gen::kFeatures];
+  for (int i = 0; i < gen::kActions * gen::kFeatures; ++i)
+    before[i] = static_cast<std::int16_t>(300 * i - 4000);
   ref::shap(q, q.agents[1], x, ref_shap);
-  bool ref_attack = false;
-  EXPECT_EQ(p, ref::detector(q, 2, ref_shap, &ref_attack));
-  EXPECT_EQ(attack, ref_attack);
-  EXPECT_EQ(gen::monitor_step(4, x, shap, &p, &attack), gen::kErrBadAgent);
+  for (const std::int16_t* b :
+       {static_cast<const std::int16_t*>(nullptr), static_cast<const std::int16_t*>(before)}) {
+    ASSERT_EQ(gen::monitor_step(2, x, b, shap, &p, &attack), 0);
+    bool ref_attack = false;
+    EXPECT_EQ(p, ref::detector(q, 2, ref_shap, b, &ref_attack));
+    EXPECT_EQ(attack, ref_attack);
+  }
+  EXPECT_EQ(gen::monitor_step(4, x, before, shap, &p, &attack), gen::kErrBadAgent);
   EXPECT_EQ(shap[0], 0);
   EXPECT_FALSE(attack);
 }

@@ -9,6 +9,8 @@
 #include <cstdio>
 
 #include "codegen/reference.hpp"
+#include "nn/bundle.hpp"
+#include "nn/deepshap.hpp"
 #include "target/fixed.hpp"
 #include "tests/codegen/fixture.hpp"
 
@@ -119,10 +121,15 @@ TEST(Errors, BackgroundWeightsRoundCumulatively) {
   EXPECT_EQ(sum, 65536);
 }
 
-// The committed fixture predates the grid: its backgrounds round, by at
-// most half an LSB of the features format, and the report says so.
+// A background off the grid (a bundle of before it) rounds, by at most
+// half an LSB of the features format, and the report says so.
 TEST(Errors, OffGridBackgroundIsReported) {
-  const Generated& g = testing::tiny();
+  nn::Bundle b = nn::read_bundle(testing::kTinyBundle);
+  for (nn::AgentModel& a : b.agents)
+    for (Eigen::Index i = 0; i < a.background.features.size(); ++i)
+      a.background.features.data()[i] += std::ldexp(0.3, -nn::kBackgroundGridBits);
+  const Calibration cal = synthetic_calibration(24, 8, 1000);
+  const Generated g = generate(b, cal.frames, cal.note);
   for (const QAgent& a : g.quantised.q.agents) {
     EXPECT_GT(a.bg_rounding_max, 0.0) << "agent " << a.index;
     EXPECT_LE(a.bg_rounding_max, std::ldexp(0.5, -a.extractor.back().out_frac))

@@ -44,6 +44,10 @@ TEST(FloatModel, ShapMatchesNnDeepShapAndDetectorMatchesRunner) {
   const nn::Mlp<double> head = nn::actor_head_from_graph(b.agents[1].graph, b.agents[1].file);
   const FDetector fd = float_detector(b, 0);
   const nn::Runner<double> det(b.detectors[0].graph, b.detectors[0].file);
+  // The fixture's detectors read the SHAP rows, then their change since the
+  // matrix of the j before.
+  ASSERT_TRUE(b.detector_reads_change);
+  std::vector<double> phi_before(48, 0.0);
   for (int j = 0; j < 3; ++j) {
     std::vector<double> x(16);
     nn::Vec<double> xv(16);
@@ -54,8 +58,11 @@ TEST(FloatModel, ShapMatchesNnDeepShapAndDetectorMatchesRunner) {
     for (int a = 0; a < 3; ++a)
       for (int i = 0; i < 16; ++i)
         EXPECT_NEAR(phi[static_cast<std::size_t>(a * 16 + i)], expect(a, i), 1e-12);
-    nn::Value<double> s{{3, 1, 16}, phi};
-    EXPECT_NEAR(run_detector(fd, phi), det.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0],
+    std::vector<double> rows = phi;
+    for (std::size_t i = 0; i < phi.size(); ++i) rows.push_back(phi[i] - phi_before[i]);
+    phi_before = phi;
+    nn::Value<double> s{{6, 1, 16}, rows};
+    EXPECT_NEAR(run_detector(fd, rows), det.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0],
                 1e-9);
   }
 }

@@ -9,7 +9,8 @@ namespace g = jezero::generated;
 
 int main() {
   static uint8_t ft[g::kFrameBytes], fp[g::kFrameBytes];
-  int16_t features[g::kFeatures], actions[g::kActions], shap[g::kActions * g::kFeatures];
+  int16_t features[g::kFeatures], actions[g::kActions], shap[g::kActions * g::kFeatures],
+      before[g::kActions * g::kFeatures] = {};
   uint32_t s = 12345u;
   auto next = [&s] {
     s = s * 1664525u + 1013904223u;
@@ -26,8 +27,10 @@ int main() {
     const int32_t agent = g::gnc_step(ft, fp, altitudes[trial % 8], features, actions);
     int16_t p = 0;
     bool attack = false;
-    if (g::monitor_step(agent, features, shap, &p, &attack) != 0) return 1;
+    if (g::monitor_step(agent, features, nullptr, shap, &p, &attack) != 0) return 1;
     checksum += actions[0] + p;
+    // The matrix just explained as the next one's step before.
+    for (int i = 0; i < g::kActions * g::kFeatures; ++i) before[i] = shap[i];
     // Extreme features and SHAP matrices straight into the monitor.
     for (int i = 0; i < g::kFeatures; ++i)
       features[i] =
@@ -37,13 +40,15 @@ int main() {
     for (int i = 0; i < g::kActions * g::kFeatures; ++i)
       shap[i] = static_cast<int16_t>(trial % 2 == 0 ? (i & 1 ? 32767 : -32768)
                                                     : static_cast<int>(next() & 0xFFFFu) - 32768);
-    checksum += g::detector_step(1 + trial % g::kAgents, shap);
-    checksum += g::detector_step(0, shap);  // no such agent: 0
-    if (g::monitor_step(1 + trial % 3, features, shap, &p, &attack) != 0) return 1;
+    // Extreme changes too: the step before at the other end of the range.
+    checksum += g::detector_step(1 + trial % g::kAgents, shap, before);
+    checksum += g::detector_step(1 + trial % g::kAgents, shap, nullptr);
+    checksum += g::detector_step(0, shap, before);  // no such agent: 0
+    if (g::monitor_step(1 + trial % 3, features, before, shap, &p, &attack) != 0) return 1;
   }
   int16_t p = 0;
   bool attack = false;
-  if (g::monitor_step(0, features, shap, &p, &attack) != g::kErrBadAgent) return 1;
+  if (g::monitor_step(0, features, nullptr, shap, &p, &attack) != g::kErrBadAgent) return 1;
   std::printf("ubsan run clean (checksum %ld)\n", checksum);
   return 0;
 }

@@ -157,7 +157,7 @@ bool gnc_and_monitor(Fnv& out) {
       }
       std::int16_t p = 0;
       bool attack = false;
-      const std::int32_t status = gen::monitor_step(agent, f, s, &p, &attack);
+      const std::int32_t status = gen::monitor_step(agent, f, nullptr, s, &p, &attack);
       const std::int16_t* wm = vec::kMonitor + (k * kFramePairsPerAgent + n) * kMonitorRow;
       out.i32(status);
       for (std::int16_t v : s) out.i16(v);
@@ -242,7 +242,9 @@ bool detector(Fnv& out) {
   for (int n = 0; n < kDetectorInputs; ++n) {
     const std::int16_t* s = vec::kDetectorIn + n * kShapN;
     // Every agent's detector (one shared, or each its own) sees every kind.
-    const std::int16_t p = gen::detector_step(1 + n % gen::kAgents, s);
+    // The input before as the step before (read when kDetectorReadsChange).
+    const std::int16_t* before = n > 0 ? s - kShapN : nullptr;
+    const std::int16_t p = gen::detector_step(1 + n % gen::kAgents, s, before);
     out.i16(p);
     ++sec.checked;
     const bool attack = p > gen::kAttackThresholdQ15[n % gen::kAgents];
@@ -284,7 +286,7 @@ bool agent_switch(Fnv& out) {
   bool attack = true;
   const std::int16_t f[gen::kFeatures] = {};
   ++sec.checked;
-  if ((gen::monitor_step(0, f, s, &p, &attack) != gen::kErrBadAgent || p != 0 || attack ||
+  if ((gen::monitor_step(0, f, nullptr, s, &p, &attack) != gen::kErrBadAgent || p != 0 || attack ||
        s[0] != 0) &&
       sec.first())
     Text().s("monitor_step(agent 0) did not return kErrBadAgent with zeroed outputs").end();

@@ -69,7 +69,7 @@ void networks(const cg::QFlight& q, Vectors& v, Fnv& out) {
       // The monitor on the GNC task's agent and features, as the executive chains them.
       cg::ref::shap(q, q.agents[static_cast<std::size_t>(agent - 1)], f.data(), s.data());
       bool attack = false;
-      const std::int16_t p = cg::ref::detector(q, agent, s.data(), &attack);
+      const std::int16_t p = cg::ref::detector(q, agent, s.data(), nullptr, &attack);
       v.monitor.push_back(0);
       v.monitor.insert(v.monitor.end(), s.begin(), s.end());
       v.monitor.push_back(p);
@@ -121,7 +121,10 @@ void networks(const cg::QFlight& q, Vectors& v, Fnv& out) {
     bool attack = false;
     // As bitexact_main.cpp: input n goes to agent 1 + n % agents.
     const int agent = 1 + n % static_cast<int>(q.agents.size());
-    const std::int16_t p = cg::ref::detector(q, agent, s.data(), &attack);
+    // The input before as the step before (bitexact_main.cpp does the same).
+    const std::int16_t* before =
+        n > 0 ? v.det_in.data() + v.det_in.size() - static_cast<std::size_t>(ns) : nullptr;
+    const std::int16_t p = cg::ref::detector(q, agent, s.data(), before, &attack);
     v.det_in.insert(v.det_in.end(), s.begin(), s.end());
     v.det_out.push_back(p);
     v.det_out.push_back(i16(attack ? 1 : 0));

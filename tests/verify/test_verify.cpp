@@ -219,6 +219,7 @@ TEST(FlightLibrary, DlopenedGoldenMatchesStaticBuild) {
   }
   Rng rng(3);
   std::vector<std::uint8_t> ft(gen::kFrameBytes), fp(gen::kFrameBytes);
+  std::int16_t before[gen::kActions * gen::kFeatures] = {};
   for (int trial = 0; trial < 30; ++trial) {
     for (auto& v : ft) v = static_cast<std::uint8_t>(rng.next() & 0xFF);
     for (auto& v : fp) v = static_cast<std::uint8_t>(rng.next() & 0xFF);
@@ -231,11 +232,15 @@ TEST(FlightLibrary, DlopenedGoldenMatchesStaticBuild) {
     const std::int32_t agent = gen::select_agent(alt);
     std::int16_t s1[gen::kActions * gen::kFeatures], s2[gen::kActions * gen::kFeatures], p1, p2;
     bool at1 = false, at2 = false;
-    ASSERT_EQ(lib.monitor_step(agent, f1, s1, &p1, &at1),
-              gen::monitor_step(agent, f2, s2, &p2, &at2));
+    // The previous trial's matrix as the step before (its agent may differ:
+    // the shim passes it on either way).
+    const std::int16_t* b = trial > 0 ? before : nullptr;
+    ASSERT_EQ(lib.monitor_step(agent, f1, b, s1, &p1, &at1),
+              gen::monitor_step(agent, f2, b, s2, &p2, &at2));
     for (int i = 0; i < gen::kActions * gen::kFeatures; ++i) ASSERT_EQ(s1[i], s2[i]) << i;
     EXPECT_EQ(p1, p2);
     EXPECT_EQ(at1, at2);
+    std::copy(s1, s1 + gen::kActions * gen::kFeatures, before);
   }
   std::filesystem::remove_all(work);
 }

@@ -103,7 +103,7 @@ TEST(Executive, TasksMatchTheGeneratedStepsAndHandOver) {
   ASSERT_TRUE(g_monitor.activate());
   std::int16_t shap[gen::kActions * gen::kFeatures], p = 0;
   bool attack = false;
-  EXPECT_EQ(gen::monitor_step(1, feat, shap, &p, &attack), 0);
+  EXPECT_EQ(gen::monitor_step(1, feat, nullptr, shap, &p, &attack), 0);
   EXPECT_EQ(g_monitor.last().cycle, 1u);
   EXPECT_EQ(g_monitor.last().p_attack_q15, p);
   // The fixture does not average (kAlarmWeightQ15 = 32768): the average is P.

@@ -46,6 +46,7 @@ JEZERO_SHIM_EXPORT void jezero_shim_constants(s::FlightConstants* out) {
   for (int k = 0; k < s::kMaxAgents; ++k)
     out->attack_threshold_q15[k] = k < g::kAgents ? g::kAttackThresholdQ15[k] : int16_t{0};
   out->alarm_weight_q15 = g::kAlarmWeightQ15;
+  out->detector_reads_change = g::kDetectorReadsChange ? 1 : 0;
   out->thrust_xy_max_n = g::kThrustXyMaxN;
   out->thrust_z_max_n = g::kThrustZMaxN;
   out->gnc_arena_bytes = g::kGncArenaBytes;
@@ -59,9 +60,9 @@ JEZERO_SHIM_EXPORT int32_t jezero_shim_gnc_step(const uint8_t* frame_t, const ui
 }
 
 JEZERO_SHIM_EXPORT int32_t jezero_shim_monitor_step(int32_t agent, const int16_t* features,
-                                                    int16_t* shap_out, int16_t* p_attack_q15,
-                                                    bool* attack) {
-  return g::monitor_step(agent, features, shap_out, p_attack_q15, attack);
+                                                    const int16_t* shap_prev, int16_t* shap_out,
+                                                    int16_t* p_attack_q15, bool* attack) {
+  return g::monitor_step(agent, features, shap_prev, shap_out, p_attack_q15, attack);
 }
 
 JEZERO_SHIM_EXPORT int32_t jezero_shim_select_agent(int32_t altitude_cm) {

@@ -10,7 +10,7 @@
 
 namespace jezero::verify::shim {
 
-inline constexpr int32_t kShimAbiVersion = 4;
+inline constexpr int32_t kShimAbiVersion = 5;
 inline constexpr int kMaxAgents = 8;
 
 struct FlightConstants {
@@ -20,7 +20,8 @@ struct FlightConstants {
   int32_t features_frac[kMaxAgents];  // agent k's features are Q(features_frac[k-1])
   int32_t actions_frac, shap_frac, attack_frac;
   int16_t attack_threshold_q15[kMaxAgents];  // agent k's monitor: attack when P > [k-1]
-  int32_t alarm_weight_q15;  // the executive's alarm average (target/alarm_filter.hpp)
+  int32_t alarm_weight_q15;       // the executive's alarm average (target/alarm_filter.hpp)
+  int32_t detector_reads_change;  // 1: monitor_step reads shap_prev (the change), 0: not
   double thrust_xy_max_n, thrust_z_max_n;  // N
   int32_t gnc_arena_bytes, monitor_arena_bytes;
 };
@@ -34,7 +35,8 @@ using JezeroShimGncStepFn = int32_t (*)(const uint8_t* frame_t, const uint8_t* f
                                         int32_t altitude_cm, int16_t* features_out,
                                         int16_t* actions_out);
 using JezeroShimMonitorStepFn = int32_t (*)(int32_t agent, const int16_t* features,
-                                            int16_t* shap_out, int16_t* p_attack_q15, bool* attack);
+                                            const int16_t* shap_prev, int16_t* shap_out,
+                                            int16_t* p_attack_q15, bool* attack);
 using JezeroShimSelectAgentFn = int32_t (*)(int32_t altitude_cm);
 }
 

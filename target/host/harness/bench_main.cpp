@@ -85,7 +85,12 @@ int main(int argc, char** argv) try {
           time_call(shap[k], [&] { sink = sink + gen::shap_step(k, &features[i * F], s); });
   for (int r = 0; r < repeat; ++r)
     for (std::size_t i = 0; i < n; ++i)
-      time_call(det, [&] { sink = sink + gen::detector_step(agent[i], &shap_values[i * S]); });
+      time_call(det, [&] {
+        // The input before as its step before: a detector that reads the
+        // change does all its work (the rows' copy and subtraction).
+        const std::int16_t* before = i > 0 ? &shap_values[(i - 1) * S] : nullptr;
+        sink = sink + gen::detector_step(agent[i], &shap_values[i * S], before);
+      });
   nlohmann::json out;
   out["pinned"] = pin.ok;
   for (auto& [k, t] : gnc) out["gnc"][std::to_string(k)] = t.json();
