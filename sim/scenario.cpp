@@ -390,6 +390,10 @@ void read_detector(Section s, DetectorParams& p) {
   p.weight_decay = s.number("weight_decay", 0.0, 1.0);
   p.input_noise = s.number("input_noise", 0.0, 10.0);
   p.threshold_false_alarms = s.number("threshold_false_alarms", 0.0, 0.5);
+  p.threshold_negatives = s.string("threshold_negatives");
+  if (p.threshold_negatives != "pooled" && p.threshold_negatives != "each_kind")
+    s.fail("threshold_negatives",
+           "expected \"pooled\" or \"each_kind\", got \"" + p.threshold_negatives + "\"");
   p.alarm_average_weight = s.number("alarm_average_weight", 1.0 / 32768.0, 1.0);
   p.input = s.string("input");
   if (p.input != "shap" && p.input != "shap_and_change")

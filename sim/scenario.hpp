@@ -221,6 +221,10 @@ struct DetectorParams {
   // Share of the validation negatives the exported threshold lets through
   // (a false-alarm budget); 0: the sigmoid's midpoint, 0.5.
   double threshold_false_alarms{};
+  // Which validation negatives the budget is applied to: "pooled" (clean,
+  // benign and after-attack frames together) or "each_kind" (to each kind
+  // apart: the exported threshold is the highest of the three).
+  std::string threshold_negatives{};
   // The executive's alarm is on an exponential average of P(attack), this
   // the newest frame's weight (1: no averaging); exported into the bundle.
   double alarm_average_weight{};

@@ -373,6 +373,7 @@ Trained train_one(const ShapDataset& d, const Split& s, DetectorInput input, boo
 
 struct Watched {
   std::vector<float> p_val, y_val, p_test, y_test;
+  std::vector<int> kind_val;  // the clean kind of each validation frame (attacked: -1)
 };
 
 nlohmann::json fit_json(const DetectorFit& f) {
@@ -441,7 +442,8 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   // A detector's frames its threshold is read on (validation) and judged on
   // (the paper's test: clean and attacked).
   auto watch_of = [&](const Split& s, const Trained& t) {
-    Watched w{t.p_val, detector_labels(d, s.val), {}, {}};
+    Watched w{t.p_val, detector_labels(d, s.val), {}, {}, {}};
+    for (const std::size_t i : s.val) w.kind_val.push_back(d.attacked[i] != 0 ? -1 : d.benign[i]);
     append_paper_test(d, s, t, w.p_test, w.y_test);
     return w;
   };
@@ -524,11 +526,27 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   nlohmann::json per_detector = nlohmann::json::array();
   for (const Watched& w : exported_watch) {
     std::vector<float> negatives;
+    std::map<int, std::vector<float>> of_kind;
     for (std::size_t k = 0; k < w.p_val.size(); ++k)
-      if (w.y_val[k] < 0.5f) negatives.push_back(w.p_val[k]);
-    const double t = threshold_for_false_alarms(negatives, sc.detector.threshold_false_alarms);
+      if (w.y_val[k] < 0.5f) {
+        negatives.push_back(w.p_val[k]);
+        of_kind[w.kind_val[k]].push_back(w.p_val[k]);
+      }
+    const double pooled = threshold_for_false_alarms(negatives, sc.detector.threshold_false_alarms);
+    // Each kind apart: none of them passes more than the budget, so a
+    // rare kind (strong noise, a state an attack left) is not outvoted by
+    // the many clean frames.
+    double t = pooled;
+    nlohmann::json kinds = nlohmann::json::object();
+    for (const auto& [kind, p] : of_kind) {
+      const double tk = threshold_for_false_alarms(p, sc.detector.threshold_false_alarms);
+      kinds[clean_kind_name(kind)] = {{"threshold", tk}, {"negatives", p.size()}};
+      if (sc.detector.threshold_negatives == "each_kind") t = std::max(t, tk);
+    }
     alarm_thr.push_back(t);
     per_detector.push_back({{"threshold", t},
+                            {"pooled_threshold", pooled},
+                            {"each_kind", kinds},
                             {"validation_negatives", negatives.size()},
                             {"validation", binary_metrics(w.p_val, w.y_val, t).to_json()}});
     p_val.insert(p_val.end(), w.p_val.begin(), w.p_val.end());
@@ -541,6 +559,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
   nlohmann::json thr_j = {
       {"exported", alarm_thr},
       {"false_alarm_budget", sc.detector.threshold_false_alarms},
+      {"negatives", sc.detector.threshold_negatives},
       {"rule", sc.detector.threshold_false_alarms > 0
                    ? "per detector, P(attack) above which at most the budget of its validation "
                      "negatives lie"

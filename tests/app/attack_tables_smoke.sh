@@ -38,7 +38,8 @@ grep -q "97.16 %" "$work/t5.txt"
 
 # A false-alarm budget sets the exported threshold from the validation
 # negatives: the manifest carries it, and table5 scores at it and at 0.5.
-sed -e 's/^threshold_false_alarms = .*/threshold_false_alarms = 0.25/' "$work/configs/tiny.toml" > "$work/configs/budget.toml"
+sed -e 's/^threshold_false_alarms = .*/threshold_false_alarms = 0.25/' \
+    -e 's/^threshold_negatives = .*/threshold_negatives = "each_kind"/' "$work/configs/tiny.toml" > "$work/configs/budget.toml"
 cp -r "$work/bundle" "$work/bundle-budget"
 "$jezero" train-detector "$work/bundle-budget" --scenario "$work/configs/budget.toml" --data "$work/data" --stage detector
 python3 - "$work/bundle-budget/manifest.json" "$work/data/detector_report.json" <<'PY'
@@ -48,9 +49,13 @@ t = r["exported_threshold"]
 assert t["false_alarm_budget"] == 0.25 and t["exported"] != 0.5, t
 # One threshold per exported detector, each read on its own validation negatives.
 assert len(m["detector"]["thresholds"]) == len(m["detector"]["files"]) == len(t["exported"]), (m, t)
+assert t["negatives"] == "each_kind", t
 for got, want, d in zip(m["detector"]["thresholds"], t["exported"], t["per_detector"]):
     assert abs(got - want) < 1e-12 and d["threshold"] == want, (m["detector"], t)
     assert d["validation"]["fpr"] <= 0.25, d
+    # The budget on each kind of negative apart: the highest threshold of them.
+    kinds = [k["threshold"] for k in d["each_kind"].values()]
+    assert d["threshold"] == max(kinds + [d["pooled_threshold"]]), d
 assert t["validation"]["fpr"] <= 0.25, t
 # The executive's alarm average comes from the scenario into the bundle.
 assert m["detector"]["alarm_average_weight"] == t["alarm_average_weight"] == 0.5, (m, t)
