@@ -290,10 +290,14 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
   std::vector<TensorInfo> ts{q.shap_info};
   for (const QDetector& d : q.detectors) {
     s += fmt::format(
-        "{}: LSTM x Q{}, W Q{}, R Q{}, accumulator Q{} (proved max {:.4g} LSB), summed {}; gates "
-        "Q12 -> tables -> Q15, cell Q12 (|c| <= 3 after 3 steps), h Q15. Threshold {} (Q15).\n\n",
+        "{}: LSTM x Q{}, W Q{}, R Q{}, accumulator Q{} (proved max {:.4g} LSB), summed {}; {} "
+        "steps ({}); gates Q12 -> tables -> Q15, cell Q12 (|c| <= {} after {} steps), h Q15. "
+        "Threshold {} (Q15).\n\n",
         d.name, d.x_frac, d.w_frac, d.r_frac, d.acc_frac(), d.acc_bound, d.plan_note(),
-        d.attack_threshold_q15);
+        q.detector_steps(),
+        q.detector_reads_change ? "the SHAP rows, then their change since the step before"
+                                : "the SHAP rows",
+        q.detector_steps(), q.detector_steps(), d.attack_threshold_q15);
     layer_table(s, d.head);
     s += "\n";
     ts.insert(ts.end(), d.tensors.begin(), d.tensors.end());
