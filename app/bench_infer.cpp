@@ -86,7 +86,7 @@ class AccuracyProbe {
         x(f) = data_->raw[i * static_cast<std::size_t>(F) + static_cast<std::size_t>(f)];
       const nn::Mat<float> shap = nn::deep_shap(head, x, bg).cast<float>();
       nn::Mat<float> previous = shap;
-      if (monitor_->reads_change() && data_->has_previous) {
+      if (monitor_->reads_change() && data_->has_previous()) {
         for (Eigen::Index f = 0; f < F; ++f)
           x(f) = data_->raw_prev[i * static_cast<std::size_t>(F) + static_cast<std::size_t>(f)];
         previous = nn::deep_shap(head, x, bg).cast<float>();

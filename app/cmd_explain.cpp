@@ -17,6 +17,7 @@
 #include "nn/deepshap.hpp"
 #include "nn/export.hpp"
 #include "nn/frame_input.hpp"
+#include "nn/networks.hpp"
 #include "nn/runner.hpp"
 #include "sim/camera.hpp"
 #include "sim/episode.hpp"
@@ -112,10 +113,10 @@ void run_explain(ExplainOptions o) {
   // that reads the change too gets 3 more rows, zero: one frame pair has no
   // step before (as at a descent's first step).
   const int F = static_cast<int>(phi.cols());
-  const int steps = b.detector_steps();
-  nn::Value<double> s{{steps, 1, F}, std::vector<double>(static_cast<std::size_t>(steps * F))};
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < F; ++i) s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
+  const nn::Mat<double> phi_rows = phi.transpose();  // row-major: action by action
+  const std::vector<double> shap_rows(phi_rows.data(), phi_rows.data() + phi_rows.size());
+  nn::Value<double> s{{b.detector_steps(), 1, F},
+                      nn::detector_input(shap_rows, nullptr, b.detector_reads_change)};
   const nn::DetectorModel& det = b.detector_of(o.agent);
   const double p_attack = nn::Runner<double>(det.graph, det.file)
                               .run({{nn::kShapInput, s}})

@@ -8,6 +8,7 @@
 
 #include "codegen/reference.hpp"
 #include "common/input_error.hpp"
+#include "nn/networks.hpp"
 #include "target/fixed.hpp"
 
 namespace jezero::codegen {
@@ -376,11 +377,9 @@ QDetector quantise_detector(const FDetector& fd, const std::string& name, int sh
   double d1_max = 0.0;
   std::vector<double> d1;
   for (std::size_t k = 0; k < calib_shap.size(); ++k) {
-    std::vector<double> rows = *calib_shap[k];
-    if (reads_change)
-      for (std::size_t i = 0; i < calib_shap[k]->size(); ++i)
-        rows.push_back(k == 0 ? 0.0 : (*calib_shap[k])[i] - (*calib_shap[k - 1])[i]);
-    run_detector(fd, rows, &d1);
+    run_detector(
+        fd, nn::detector_input(*calib_shap[k], k == 0 ? nullptr : calib_shap[k - 1], reads_change),
+        &d1);
     d1_max = std::max(d1_max, max_abs(d1));
   }
   d.head.push_back(make_layer(QLayer::Kind::Dense, d.name + ".dense0", fd.head[0].in,

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "codegen/reference.hpp"
+#include "nn/networks.hpp"
 
 namespace jezero::codegen {
 
@@ -71,11 +72,9 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
       const FDetector& fdet = qz.detectors.at(static_cast<std::size_t>(a.detector));
       // Detectors that read the change get the float and the fixed rows of
       // the change since the frame judged before (none at the first).
-      const auto with_change = [&](std::vector<double> x, const std::vector<double>& before) {
-        if (!q.detector_reads_change) return x;
-        const std::size_t n = x.size();
-        for (std::size_t j = 0; j < n; ++j) x.push_back(before.empty() ? 0.0 : x[j] - before[j]);
-        return x;
+      const auto with_change = [&](const std::vector<double>& x,
+                                   const std::vector<double>& before) {
+        return nn::detector_input(x, before.empty() ? nullptr : &before, q.detector_reads_change);
       };
       const double p = run_detector(fdet, with_change(phi, phi_last));
       const double pq =

@@ -95,7 +95,7 @@ struct Bundle {
   // a descent's first step and at a hand-over). Format 7, before always
   // false.
   bool detector_reads_change = false;
-  int detector_steps() const { return detector_reads_change ? 6 : 3; }
+  int detector_steps() const { return (detector_reads_change ? 2 : 1) * arch.actions; }
   // The alarm threshold of the detector that watches agent `index`.
   double detector_threshold(int index) const { return detector_of(index).threshold; }
   ActionScaling action_scaling;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "nn/arch.hpp"
@@ -149,8 +150,32 @@ struct Critic {
   std::int64_t param_count() const;
 };
 
-// LSTM over the 3 rows of the 3 x F SHAP matrix, its last hidden state
-// through dense (ReLU) and dense to 1 (sigmoid): P(attack).
+// One frame's detector input, row by row, as the LSTM and the detector
+// graphs read it: the n = A F SHAP values (action by action), then, when
+// with_change, their change since `before` (the same agent's n values one
+// step before; nullptr: no step before, a change of 0). out holds n, or 2 n.
+template <class T>
+void detector_input(const T* shap, const T* before, std::size_t n, bool with_change, T* out) {
+  for (std::size_t i = 0; i < n; ++i) {
+    out[i] = shap[i];
+    if (with_change) out[n + i] = before == nullptr ? T(0) : shap[i] - before[i];
+  }
+}
+template <class T>
+std::vector<T> detector_input(const std::vector<T>& shap,
+                              const std::type_identity_t<std::vector<T>>* before,
+                              bool with_change) {
+  if (before != nullptr && before->size() != shap.size())
+    throw std::invalid_argument("detector_input: the step before has another size");
+  std::vector<T> x(with_change ? 2 * shap.size() : shap.size());
+  detector_input(shap.data(), before == nullptr ? nullptr : before->data(), shap.size(),
+                 with_change, x.data());
+  return x;
+}
+
+// LSTM over the 3 rows of the 3 x F SHAP matrix (then, reading the change,
+// the 3 rows of its change), its last hidden state through dense (ReLU) and
+// dense to 1 (sigmoid): P(attack).
 template <class T>
 struct Detector {
   Lstm<T> lstm;

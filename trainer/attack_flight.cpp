@@ -51,14 +51,13 @@ double DetectorMonitor::p_attack(int agent, const nn::Mat<float>& shap,
   if (reads_change_ && (previous.rows() != shap.rows() || previous.cols() != shap.cols()))
     throw std::invalid_argument("DetectorMonitor: previous SHAP matrix of another shape");
   nn::Detector<float>& d = detectors_[of_agent_[static_cast<std::size_t>(agent - 1)]];
-  const Eigen::Index w = shap.size();
-  column_.resize(reads_change_ ? 2 * w : w, 1);
-  // The layout of trainer::detector_inputs: the rows, then their change.
-  for (Eigen::Index a = 0; a < shap.rows(); ++a)
-    for (Eigen::Index f = 0; f < shap.cols(); ++f) {
-      column_(a * shap.cols() + f) = shap(a, f);
-      if (reads_change_) column_(w + a * shap.cols() + f) = shap(a, f) - previous(a, f);
-    }
+  // Row-major, action by action: the layout nn::detector_input reads.
+  shap_rows_ = shap.transpose();
+  if (reads_change_) previous_rows_ = previous.transpose();
+  const auto n = static_cast<std::size_t>(shap.size());
+  column_.resize(static_cast<Eigen::Index>(reads_change_ ? 2 * n : n), 1);
+  nn::detector_input(shap_rows_.data(), reads_change_ ? previous_rows_.data() : nullptr, n,
+                     reads_change_, column_.data());
   return static_cast<double>(d.forward(column_, pass_)(0, 0));
 }
 

@@ -25,15 +25,15 @@ nn::Mat<float> detector_inputs(const ShapDataset& d, const std::vector<std::size
   const int w = input == DetectorInput::kShap ? d.width() : d.features;
   const std::vector<float>& src = input == DetectorInput::kShap ? d.shap : d.raw;
   const std::vector<float>& prev = input == DetectorInput::kShap ? d.shap_prev : d.raw_prev;
-  if (with_change && (!d.has_previous || prev.size() != src.size()))
+  if (with_change && !d.has_previous())
     throw std::invalid_argument("detector_inputs: the data set has no previous frames");
   nn::Mat<float> x(with_change ? 2 * w : w, static_cast<Eigen::Index>(rows.size()));
-  for (std::size_t c = 0; c < rows.size(); ++c)
-    for (int r = 0; r < w; ++r) {
-      const std::size_t at = rows[c] * static_cast<std::size_t>(w) + static_cast<std::size_t>(r);
-      x(r, static_cast<Eigen::Index>(c)) = src[at];
-      if (with_change) x(w + r, static_cast<Eigen::Index>(c)) = src[at] - prev[at];
-    }
+  for (std::size_t c = 0; c < rows.size(); ++c) {
+    const std::size_t at = rows[c] * static_cast<std::size_t>(w);
+    nn::detector_input(src.data() + at, with_change ? prev.data() + at : nullptr,
+                       static_cast<std::size_t>(w), with_change,
+                       x.col(static_cast<Eigen::Index>(c)).data());
+  }
   return x;
 }
 
@@ -362,11 +362,12 @@ Trained train_one(const ShapDataset& d, const Split& s, DetectorInput input, boo
                   const nn::ArchSpec& arch, const DetectorTrainOptions& o) {
   const int steps = (input == DetectorInput::kShap ? d.actions : 1) * (with_change ? 2 : 1);
   Trained t;
-  t.fit = fit_detector(arch, steps, detector_inputs(d, s.fit, input, with_change),
-                       detector_labels(d, s.fit), detector_inputs(d, s.val, input, with_change),
+  const nn::Mat<float> x_fit = detector_inputs(d, s.fit, input, with_change),
+                       x_val = detector_inputs(d, s.val, input, with_change);
+  t.fit = fit_detector(arch, steps, x_fit, detector_labels(d, s.fit), x_val,
                        detector_labels(d, s.val), o);
-  t.p_train = predict(t.fit.net, detector_inputs(d, s.fit, input, with_change));
-  t.p_val = predict(t.fit.net, detector_inputs(d, s.val, input, with_change));
+  t.p_train = predict(t.fit.net, x_fit);
+  t.p_val = predict(t.fit.net, x_val);
   t.p_test = predict(t.fit.net, detector_inputs(d, s.test, input, with_change));
   return t;
 }
@@ -409,7 +410,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
                                const std::string& command_line, DetectorExport choose) {
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
   const bool change = sc.detector.input == "shap_and_change";
-  if (change && !d.has_previous)
+  if (change && !d.has_previous())
     throw InputError((data_dir / "dataset.bin").string(), "format",
                      "[detector] input = \"shap_and_change\" needs each frame's previous one "
                      "(a data set of version 3, JZSHAP03); this file is older: make it again with "

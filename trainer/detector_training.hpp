@@ -29,7 +29,7 @@ enum class DetectorInput {
 // Columns of the network input for the given frames: (A F) x n or F x n;
 // with_change, each column then continues with the change of those values
 // since the frame before (ShapDataset::shap_prev, raw_prev), so the LSTM
-// reads 2 A (or 2) steps. with_change needs d.has_previous.
+// reads 2 A (or 2) steps. with_change needs d.has_previous().
 nn::Mat<float> detector_inputs(const ShapDataset& d, const std::vector<std::size_t>& rows,
                                DetectorInput input, bool with_change = false);
 std::vector<float> detector_labels(const ShapDataset& d, const std::vector<std::size_t>& rows);

@@ -47,7 +47,7 @@ nlohmann::json experiment_table5(const std::filesystem::path& bundle_dir,
   const nn::Bundle b = nn::read_bundle(bundle_dir);
   std::vector<nn::Detector<float>> dets = bundle_detectors(b);
   const ShapDataset d = read_shap_file(data_dir / "dataset.bin");
-  if (b.detector_reads_change && !d.has_previous)
+  if (b.detector_reads_change && !d.has_previous())
     throw InputError((data_dir / "dataset.bin").string(), "format",
                      "the bundle's detectors read the change since the step before; this data set "
                      "(older than version 3) has no previous frames");

@@ -35,8 +35,7 @@ void ShapDataset::append(const ShapDataset& o, std::size_t i) {
   split.push_back(o.split[i]);
   benign.push_back(o.benign[i]);
   eps_255.push_back(o.eps_255[i]);
-  has_previous = o.has_previous;
-  if (o.has_previous) {
+  if (o.has_previous()) {
     shap_prev.insert(shap_prev.end(), o.shap_prev.begin() + static_cast<std::ptrdiff_t>(i * w),
                      o.shap_prev.begin() + static_cast<std::ptrdiff_t>((i + 1) * w));
     raw_prev.insert(raw_prev.end(), o.raw_prev.begin() + static_cast<std::ptrdiff_t>(i * F),
@@ -61,7 +60,7 @@ T get(std::istream& in, const std::string& file) {
 }  // namespace
 
 void write_shap_file(const std::filesystem::path& path, const ShapDataset& d) {
-  if (!d.has_previous || d.shap_prev.size() != d.shap.size() || d.raw_prev.size() != d.raw.size())
+  if (!d.has_previous())
     throw std::invalid_argument("write_shap_file: every record needs its previous frame");
   write_file_atomic(path, [&](std::ostream& o) {
     o.write(kShapMagic, 8);
@@ -101,7 +100,7 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
                          kShapMagicV1 + ") file");
   const bool v1 = std::memcmp(magic, kShapMagicV1, 8) == 0;
   ShapDataset d;
-  d.has_previous = std::memcmp(magic, kShapMagic, 8) == 0;
+  const bool v3 = std::memcmp(magic, kShapMagic, 8) == 0;
   d.features = static_cast<int>(get<std::uint32_t>(in, file));
   d.actions = static_cast<int>(get<std::uint32_t>(in, file));
   const std::uint32_t n = get<std::uint32_t>(in, file);
@@ -109,7 +108,7 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
     throw InputError(file, "header", "features or actions out of range");
   d.shap.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(d.width()));
   d.raw.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(d.features));
-  if (d.has_previous) {
+  if (v3) {
     d.shap_prev.resize(d.shap.size());
     d.raw_prev.resize(d.raw.size());
   }
@@ -125,7 +124,7 @@ ShapDataset read_shap_file(const std::filesystem::path& path) {
                  static_cast<std::streamsize>(sizeof(float)) * d.width()) ||
         !in.read(reinterpret_cast<char*>(&d.raw[i * static_cast<std::size_t>(d.features)]),
                  static_cast<std::streamsize>(sizeof(float)) * d.features) ||
-        (d.has_previous &&
+        (v3 &&
          (!in.read(reinterpret_cast<char*>(&d.shap_prev[i * static_cast<std::size_t>(d.width())]),
                    static_cast<std::streamsize>(sizeof(float)) * d.width()) ||
           !in.read(reinterpret_cast<char*>(&d.raw_prev[i * static_cast<std::size_t>(d.features)]),
@@ -241,6 +240,20 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
     att.keep_features = true;
     const LoopResult hit = fly_in_loop(env, seed, agents, policy, att);
 
+    // The last frame explained and its matrix (row-major): an attack
+    // window's frames are added in order, so each one's step before is the
+    // frame added just before it, explained once.
+    const FrameRecord* explained = nullptr;
+    std::vector<float> explained_phi;
+    auto matrix_of = [&](const FrameRecord& fr) {
+      if (&fr == explained) return explained_phi;
+      const nn::Mat<float>& phi =
+          agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(fr.features.data());
+      std::vector<float> rows;
+      for (Eigen::Index a = 0; a < phi.rows(); ++a)
+        for (Eigen::Index f = 0; f < phi.cols(); ++f) rows.push_back(phi(a, f));
+      return rows;
+    };
     // frames[i] with its previous frame: the step before, if the same agent
     // flew it, else the frame itself.
     auto add = [&](const std::vector<FrameRecord>& frames, std::size_t i, bool attacked) {
@@ -248,13 +261,13 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
       const bool chained =
           i > 0 && frames[i - 1].agent == fr.agent && frames[i - 1].step + 1 == fr.step;
       const FrameRecord& prev = chained ? frames[i - 1] : fr;
-      ShapExplainer& ex = agents.explainers.at(static_cast<std::size_t>(fr.agent - 1));
-      auto push = [&](const nn::Mat<float>& phi, std::vector<float>& out) {
-        for (Eigen::Index a = 0; a < phi.rows(); ++a)
-          for (Eigen::Index f = 0; f < phi.cols(); ++f) out.push_back(phi(a, f));
-      };
-      push(ex.explain(fr.features.data()), d.shap);
-      push(ex.explain(prev.features.data()), d.shap_prev);
+      const std::vector<float> prev_phi = chained ? matrix_of(prev) : std::vector<float>{};
+      std::vector<float> phi = matrix_of(fr);
+      d.shap.insert(d.shap.end(), phi.begin(), phi.end());
+      const std::vector<float>& before = chained ? prev_phi : phi;
+      d.shap_prev.insert(d.shap_prev.end(), before.begin(), before.end());
+      explained = &fr;
+      explained_phi = std::move(phi);
       d.raw.insert(d.raw.end(), fr.features.begin(), fr.features.end());
       d.raw_prev.insert(d.raw_prev.end(), prev.features.begin(), prev.features.end());
       d.flight.push_back(flight);

@@ -46,10 +46,12 @@ struct ShapDataset {
   // flight, as the detector saw them (attacked if that step was); the frame
   // itself where the step before was another agent's or there was none, as
   // the flight executive does at a descent's first frame and at a hand-over.
-  // Empty when !has_previous (files of versions 1 and 2).
+  // Empty in files of versions 1 and 2.
   std::vector<float> shap_prev;  // N x (A F)
   std::vector<float> raw_prev;   // N x F
-  bool has_previous = true;
+  bool has_previous() const {
+    return shap_prev.size() == shap.size() && raw_prev.size() == raw.size();
+  }
 
   std::size_t size() const { return flight.size(); }
   int width() const { return actions * features; }

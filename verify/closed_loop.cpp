@@ -128,6 +128,10 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
         fmt::format("the flight library has {} agents, {} px, {} features, {} "
                     "actions; the bundle {}, {}, {}, 3: not generated from it",
                     c.agents, c.frame_px, c.features, c.actions, agents, px, features));
+  if ((c.detector_reads_change != 0) != bundle.detector_reads_change)
+    throw InputError(bundle_label, "detector.reads",
+                     "the flight library's detectors read another input than the bundle's: not "
+                     "generated from it");
   if (sc.camera.image_px != px)
     throw InputError("scenario", "camera.image_px",
                      fmt::format("the bundle expects {} px frames", px));
@@ -147,24 +151,21 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
 }
 
 ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vector<float>& f,
-                                                     const nn::Mat<double>* before,
-                                                     nn::Mat<double>& phi) {
+                                                     const std::vector<double>* before,
+                                                     std::vector<double>& phi) {
   nn::Vec<double> x(static_cast<Eigen::Index>(f.size()));
   for (std::size_t i = 0; i < f.size(); ++i) x(static_cast<Eigen::Index>(i)) = f[i];
-  phi = nn::deep_shap(heads_.at(static_cast<std::size_t>(agent - 1)), x,
-                      backgrounds_.at(static_cast<std::size_t>(agent - 1)));
-  const int F = static_cast<int>(phi.cols());
-  // Detector input [3, 1, F]: row k holds the SHAP values of action k; a
-  // detector that reads the change then gets rows 3..5, their change.
-  const int steps = reads_change_ ? 6 : 3;
-  nn::Value<double> s{{steps, 1, F}, std::vector<double>(static_cast<std::size_t>(steps * F))};
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < F; ++i) {
-      s.data[static_cast<std::size_t>(k * F + i)] = phi(k, i);
-      if (reads_change_)
-        s.data[static_cast<std::size_t>((3 + k) * F + i)] =
-            before == nullptr ? 0.0 : phi(k, i) - (*before)(k, i);
-    }
+  const nn::Mat<double> phi_rows =
+      nn::deep_shap(heads_.at(static_cast<std::size_t>(agent - 1)), x,
+                    backgrounds_.at(static_cast<std::size_t>(agent - 1)))
+          .transpose();  // row-major: action by action
+  phi.assign(phi_rows.data(), phi_rows.data() + phi_rows.size());
+  // Detector input [steps, 1, F]: row k holds the SHAP values of action k;
+  // a detector that reads the change then gets rows 3..5, their change.
+  const auto F = static_cast<std::int64_t>(phi_rows.rows());
+  std::vector<double> rows = nn::detector_input(phi, before, reads_change_);
+  const auto steps = static_cast<std::int64_t>(rows.size()) / F;
+  nn::Value<double> s{{steps, 1, F}, std::move(rows)};
   nn::Runner<double>& det = detectors_[detector_of_.at(static_cast<std::size_t>(agent - 1))];
   const double p = det.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0];
   return {p, p > threshold_.at(static_cast<std::size_t>(agent - 1))};
@@ -194,13 +195,11 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
   target::AlarmFilter fixed_alarm;
   FloatAlarm float_alarm;
   const shim::FlightConstants& c = lib_.constants();
-  if ((c.detector_reads_change != 0) != reads_change_)
-    throw std::runtime_error("the flight library and the bundle read different detector inputs");
   // The matrices the detectors judged last, and where: a detector that reads
   // the change gets the same agent's of the step before, else none. Such a
   // detector also runs on the step before each judged one, untallied.
   std::vector<std::int16_t> shap_before(shap_q_.size());
-  nn::Mat<double> phi, phi_before;
+  std::vector<double> phi, phi_before;
   int before_step = -2, before_fixed_agent = 0, before_float_agent = 0;
   const int every = std::max(1, settings_.detector_every);
   while (!env_.done()) {

@@ -85,10 +85,10 @@ class ClosedLoop {
     bool attack = false;
   };
   // The float detector on agent `agent`'s features; phi_out gets their SHAP
-  // matrix. before: the same agent's matrix one step before, or nullptr (a
+  // matrix, row-major. before: the same agent's matrix one step before, or nullptr (a
   // change of zero), read when the bundle's detectors read the change.
   FloatDecision float_detector(int agent, const std::vector<float>& features,
-                               const nn::Mat<double>* before, nn::Mat<double>& phi_out);
+                               const std::vector<double>* before, std::vector<double>& phi_out);
   // The float twin of target::AlarmFilter (NaN: no frame yet this descent).
   struct FloatAlarm {
     double average = std::numeric_limits<double>::quiet_NaN();

@@ -130,7 +130,7 @@ TEST(ShapDatasetFile, RoundTripAndRefusals) {
   EXPECT_THROW(read_shap_file(dir / "short.bin"), InputError);
   std::ofstream(dir / "long.bin", std::ios::binary) << bytes << "x";
   EXPECT_THROW(read_shap_file(dir / "long.bin"), InputError);
-  EXPECT_TRUE(r.has_previous);
+  EXPECT_TRUE(r.has_previous());
   EXPECT_EQ(r.shap_prev, d.shap_prev);
   EXPECT_EQ(r.raw_prev, d.raw_prev);
   std::ofstream(dir / "magic.bin", std::ios::binary) << "JZSHAP09" << bytes.substr(8);
@@ -156,11 +156,11 @@ TEST(ShapDatasetFile, RoundTripAndRefusals) {
   EXPECT_EQ(old.shap, d.shap);
   EXPECT_EQ(old.split, d.split);
   EXPECT_EQ(old.benign, std::vector<std::int32_t>(d.size(), 0));
-  EXPECT_FALSE(old.has_previous);
+  EXPECT_FALSE(old.has_previous());
   const ShapDataset old2 = read_shap_file(dir / "v2.bin");
   EXPECT_EQ(old2.raw, d.raw);
   EXPECT_EQ(old2.benign, d.benign);
-  EXPECT_FALSE(old2.has_previous);
+  EXPECT_FALSE(old2.has_previous());
   EXPECT_TRUE(old2.shap_prev.empty());
   EXPECT_THROW(detector_inputs(old2, {0, 1}, DetectorInput::kShap, true), std::invalid_argument);
 
