@@ -134,6 +134,9 @@ struct QFlight {
   std::vector<QAgent> agents;
   int shap_frac = 0;  // format of the SHAP values (and the detector input)
   TensorInfo shap_info;
+  // The change the detectors read (detector_reads_change only), in the SHAP
+  // format: sat16(shap - shap_prev).
+  TensorInfo shap_change_info;
   std::vector<QDetector> detectors;       // one for every agent, or one per agent
   std::int32_t alarm_weight_q15 = 32768;  // the executive's alarm average: newest frame's weight
   // The detectors read the A SHAP rows, then (when true) the A rows of their

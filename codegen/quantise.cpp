@@ -606,6 +606,17 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     q.shap_frac = std::min(q.shap_frac, 16 + a.shap.front().m_frac + a.extractor.back().out_frac);
   q.shap_info = info("shap", q.actions * q.features, q.shap_frac, shap_max,
                      std::numeric_limits<double>::quiet_NaN());
+  if (b.detector_reads_change) {
+    // Between consecutive matrices of the spread-out calibration list: larger
+    // than a step's change, so the column overstates what flight sees.
+    double change_max = 0.0;
+    for (const auto& agent_shap : calib_shap)
+      for (std::size_t i = 1; i < agent_shap.size(); ++i)
+        for (std::size_t j = 0; j < agent_shap[i].size(); ++j)
+          change_max = std::max(change_max, std::abs(agent_shap[i][j] - agent_shap[i - 1][j]));
+    q.shap_change_info = info("shap.change", q.actions * q.features, q.shap_frac, change_max,
+                              std::numeric_limits<double>::quiet_NaN());
+  }
 
   q.alarm_weight_q15 = static_cast<std::int32_t>(std::lround(b.alarm_average_weight * 32768.0));
   q.detector_reads_change = b.detector_reads_change;
@@ -658,6 +669,7 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       fill(sat, t, t.name == "features" ? a.extractor.back().name : t.name);
   }
   fill(sat_monitor, q.shap_info, "shap");
+  if (q.detector_reads_change) fill(sat_monitor, q.shap_change_info, "shap.change");
   for (QDetector& d : q.detectors)
     for (TensorInfo& t : d.tensors) fill(sat_monitor, t, t.name);
   return out;

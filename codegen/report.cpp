@@ -287,6 +287,7 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
       "Q16 weights).\n\n",
       q.detectors.size() == 1 ? "" : "s", q.shap_frac);
   std::vector<TensorInfo> ts{q.shap_info};
+  if (q.detector_reads_change) ts.push_back(q.shap_change_info);
   for (const QDetector& d : q.detectors) {
     s += fmt::format(
         "{}: LSTM x Q{}, W Q{}, R Q{}, accumulator Q{} (proved max {:.4g} LSB), summed {}; {} "

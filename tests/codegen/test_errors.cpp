@@ -183,6 +183,22 @@ TEST(Errors, FirstExtractorOutputIsWide) {
             std::string::npos);
 }
 
+// The change a change-reading detector reads has its own row: counted by the
+// reference on the calibration matrices, in the SHAP format, and printed.
+TEST(Errors, DetectorChangeHasItsOwnSaturationRow) {
+  const QFlight& q = testing::tiny().quantised.q;
+  ASSERT_TRUE(q.detector_reads_change);
+  EXPECT_EQ(q.shap_change_info.name, "shap.change");
+  EXPECT_EQ(q.shap_change_info.frac, q.shap_frac);
+  EXPECT_EQ(q.shap_change_info.size, q.actions * q.features);
+  // Every calibration matrix after an agent's first is read with its change.
+  EXPECT_GT(q.shap_change_info.samples, 0);
+  EXPECT_LT(q.shap_change_info.samples, q.shap_info.samples);
+  EXPECT_GT(q.shap_change_info.calib_max, 0.0);
+  EXPECT_NE(testing::tiny().emitted.files.at("report.md").find("| shap.change | "),
+            std::string::npos);
+}
+
 // Every int32 block the generator chose holds its partial sums: recomputed
 // here from the weights and the input range the layer sees (conv0: bytes;
 // the others: the previous layer's output range, its accumulator range
