@@ -136,7 +136,8 @@ TEST(Scenario, DetectorInputNamesWhatItReads) {
               HasSubstr("'detector.input': expected \"shap\" or \"shap_and_change\", got "
                         "\"pixels\""));
   EXPECT_EQ(shipped_scenario().detector.input, "shap");
-  EXPECT_THAT(error_of("threshold_negatives = \"pooled\"", "threshold_negatives = \"all\""),
+  EXPECT_EQ(shipped_scenario().detector.threshold_negatives, "each_kind");
+  EXPECT_THAT(error_of("threshold_negatives = \"each_kind\"", "threshold_negatives = \"all\""),
               HasSubstr("'detector.threshold_negatives': expected \"pooled\" or \"each_kind\""));
 }
 
