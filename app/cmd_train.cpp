@@ -24,6 +24,7 @@ void register_train(CLI::App& app) {
     std::uint64_t eval_seed = 1000000;
     std::string agents_from;
     int retrain_from = 3;
+    int retrain_to = 3;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd =
@@ -45,6 +46,12 @@ void register_train(CLI::App& app) {
       ->check(CLI::Range(2, 3))
       ->needs(from)
       ->capture_default_str();
+  cmd->add_option("--retrain-to", o->retrain_to,
+                  "last agent trained with --agents-from; the agents after it are adopted too "
+                  "(--retrain-from 2 --retrain-to 2: agent 2 only, on the bundle's agent 3)")
+      ->check(CLI::Range(2, 3))
+      ->needs(from)
+      ->capture_default_str();
   cmd->callback([o] {
     // Fresh pages cost ~13 us per 4 KiB on this VM (docs/networks.md): keep
     // freed memory in the process instead of returning it to the kernel.
@@ -60,13 +67,16 @@ void register_train(CLI::App& app) {
     t.eval_seed = o->eval_seed;
     t.agents_from = o->agents_from;
     t.retrain_from = o->retrain_from;
+    t.retrain_to = o->retrain_to;
     t.command_line =
         "jezero train --scenario " + o->scenario + " --out " + o->out +
         (o->preset.empty() ? "" : " --preset " + o->preset) +
         (o->scale != 1.0 ? " --budget-scale " + std::to_string(o->scale) : "") +
-        (o->agents_from.empty() ? ""
-                                : " --agents-from " + o->agents_from + " --retrain-from " +
-                                      std::to_string(o->retrain_from));
+        (o->agents_from.empty()
+             ? ""
+             : " --agents-from " + o->agents_from + " --retrain-from " +
+                   std::to_string(o->retrain_from) +
+                   (o->retrain_to != 3 ? " --retrain-to " + std::to_string(o->retrain_to) : ""));
     const auto summary = trainer::train(sc, terrain, t);
     spdlog::info("success rate {:.2f}% over {} episodes (baseline {:.2f}%)",
                  100 * summary["agents"]["success_rate"].get<double>(),

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <optional>
 
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
@@ -46,14 +47,20 @@ std::vector<BandData> load_demos(const fs::path& path) {
 // Null when every agent is trained here.
 nlohmann::json agents_from_json(const TrainOptions& opt) {
   if (opt.agents_from.empty()) return nullptr;
-  return {{"bundle", opt.agents_from.string()}, {"retrain_from", opt.retrain_from}};
+  nlohmann::json j = {{"bundle", opt.agents_from.string()}, {"retrain_from", opt.retrain_from}};
+  if (opt.retrain_to != 3) j["retrain_to"] = opt.retrain_to;  // runs before the key stay resumable
+  return j;
 }
 
-// The actors of agents 1 .. retrain_from - 1 of opt.agents_from, refused
+// The actors of opt.agents_from outside retrain_from .. retrain_to, refused
 // (InputError) when they do not fit the scenario's networks or frame gaps.
 struct AdoptedAgents {
-  std::vector<nn::Actor<float>> actors;  // actors[k - 1] = agent k
-  std::vector<nlohmann::json> sources;   // what adopt_agent reports
+  std::vector<std::optional<nn::Actor<float>>> actors;  // actors[k - 1] = agent k, if adopted
+  std::vector<nlohmann::json> sources;                  // what adopt_agent reports
+  bool adopts(int k) const {
+    return static_cast<std::size_t>(k - 1) < actors.size() &&
+           actors[static_cast<std::size_t>(k - 1)].has_value();
+  }
 };
 
 AdoptedAgents adopted_agents(const TrainOptions& opt, const sim::Scenario& sc,
@@ -63,6 +70,11 @@ AdoptedAgents adopted_agents(const TrainOptions& opt, const sim::Scenario& sc,
   if (opt.retrain_from < 2 || opt.retrain_from > 3) {
     throw InputError("--retrain-from", "",
                      "expected 2 or 3 with --agents-from, got " + std::to_string(opt.retrain_from));
+  }
+  if (opt.retrain_to < opt.retrain_from || opt.retrain_to > 3) {
+    throw InputError("--retrain-to", "",
+                     "expected " + std::to_string(opt.retrain_from) +
+                         " (--retrain-from) to 3, got " + std::to_string(opt.retrain_to));
   }
   const nn::Bundle b = nn::read_bundle(opt.agents_from);
   const fs::path manifest = opt.agents_from / "manifest.json";
@@ -75,14 +87,19 @@ AdoptedAgents adopted_agents(const TrainOptions& opt, const sim::Scenario& sc,
         "expected the scenario's networks (" + arch.describe() + "), got " + a.describe());
   }
   check_frame_gaps(b, opt.agents_from.string(), sc);
-  if (b.agents.size() < static_cast<std::size_t>(opt.retrain_from - 1)) {
+  const int last_adopted = opt.retrain_to < 3 ? 3 : opt.retrain_from - 1;
+  if (b.agents.size() < static_cast<std::size_t>(last_adopted)) {
     throw InputError(manifest.string(), "agents",
-                     "expected at least " + std::to_string(opt.retrain_from - 1) + " agents");
+                     "expected at least " + std::to_string(last_adopted) + " agents");
   }
-  for (int k = 1; k < opt.retrain_from; ++k) {
-    const nn::AgentModel& m = b.agents[static_cast<std::size_t>(k - 1)];
-    out.actors.push_back(nn::actor_from_graph(m.graph, arch, (opt.agents_from / m.file).string()));
-    out.sources.push_back({{"bundle", opt.agents_from.string()}, {"file", m.file}});
+  out.actors.resize(3);
+  out.sources.resize(3);
+  for (int k = 1; k <= last_adopted; ++k) {
+    if (k >= opt.retrain_from && k <= opt.retrain_to) continue;
+    const auto i = static_cast<std::size_t>(k - 1);
+    const nn::AgentModel& m = b.agents[i];
+    out.actors[i] = nn::actor_from_graph(m.graph, arch, (opt.agents_from / m.file).string());
+    out.sources[i] = {{"bundle", opt.agents_from.string()}, {"file", m.file}};
   }
   return out;
 }
@@ -118,10 +135,10 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
                        "this run was started with preset " + r.at("preset").get<std::string>());
     }
     if (r.value("agents_from", nlohmann::json()) != agents_from_json(opt)) {
-      throw InputError("--agents-from", "",
-                       "this run was started with " +
-                           r.value("agents_from", nlohmann::json()).dump() +
-                           "; resume it with the same --agents-from and --retrain-from");
+      throw InputError(
+          "--agents-from", "",
+          "this run was started with " + r.value("agents_from", nlohmann::json()).dump() +
+              "; resume it with the same --agents-from, --retrain-from and --retrain-to");
     }
     earlier_s = r.value("wall_time_s", 0.0);
     spdlog::info("resuming {} ({:.0f} s trained before)", L.root.string(), earlier_s);
@@ -173,8 +190,8 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
       starts = demos[static_cast<std::size_t>(k - 1)].entries;
     }
     const auto i = static_cast<std::size_t>(k - 1);
-    AgentResult r = i < adopted.actors.size() && !fs::exists(L.actor_done(k))
-                        ? adopt_agent(ctx, env, k, adopted.actors[i], starts, adopted.sources[i])
+    AgentResult r = adopted.adopts(k) && !fs::exists(L.actor_done(k))
+                        ? adopt_agent(ctx, env, k, *adopted.actors[i], starts, adopted.sources[i])
                         : train_agent(ctx, env, k, demos[i], starts);
     reports["agent" + std::to_string(k)] = r.report;
     starts = std::move(r.next_start_states);

@@ -19,11 +19,13 @@ struct TrainOptions {
   double budget_scale = 1.0;    // multiplies env steps and episodes (smoke tests: tiny)
   std::uint64_t eval_seed = 0;  // first evaluation seed (episode i uses eval_seed + i)
   std::string command_line;     // recorded in the bundle's manifest
-  // Agents 1 .. retrain_from - 1 taken from this bundle instead of trained
-  // (empty: all three trained); they fly their selection flights to hand
-  // over to the first agent trained.
+  // The agents outside retrain_from .. retrain_to taken from this bundle
+  // instead of trained (empty: all three trained); each flies its selection
+  // flights to hand over to the next. Adopting an agent below a retrained
+  // one measures a change to one band with the bands after it held fixed.
   std::filesystem::path agents_from;
   int retrain_from = 1;
+  int retrain_to = 3;
 };
 
 // Returns the evaluation summary (also written to out/eval/summary.json).

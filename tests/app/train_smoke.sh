@@ -66,6 +66,30 @@ assert "--agents-from" in m["training"]["command"], m["training"]
 assert json.load(open(f"{adopt}/run.json"))["agents_from"]["retrain_from"] == 3
 print("adopted agents 1 and 2 hand over as the run's; agent 3 retrained to the same bytes")
 PY
+# Agent 2 alone trained again, agents 1 and 3 adopted: agent 2 comes out the
+# run's own, and agent 3 is the bundle's, flown from agent 2's hand-overs.
+"$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/only2" --budget-scale 0.003 \
+  --agents-from "$work/run/bundle" --retrain-from 2 --retrain-to 2 > "$work/only2.log" 2>&1 ||
+  { tail -30 "$work/only2.log"; exit 1; }
+for k in 1 2 3; do
+  cmp "$work/run/bundle/agent$k.onnx" "$work/only2/bundle/agent$k.onnx" ||
+    { echo "agent $k differs from the run's (--retrain-to 2)"; exit 1; }
+done
+python3 - "$work/only2" <<'PY'
+import json, sys
+run = sys.argv[1]
+for k, adopted in ((1, True), (2, False), (3, True)):
+    r = json.load(open(f"{run}/agent{k}_report.json"))
+    assert ("adopted" in r) == adopted, (k, list(r))
+a = json.load(open(f"{run}/run.json"))["agents_from"]
+assert a["retrain_from"] == 2 and a["retrain_to"] == 2, a
+print("agent 2 retrained alone to the same bytes; agents 1 and 3 adopted")
+PY
+if "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/only3" --budget-scale 0.003 \
+  --agents-from "$work/run/bundle" --retrain-from 3 --retrain-to 2 > "$work/only3.log" 2>&1; then
+  echo "--retrain-to below --retrain-from was accepted"; exit 1
+fi
+grep -q -- "--retrain-to" "$work/only3.log" || { cat "$work/only3.log"; exit 1; }
 # A resume must name the same source.
 if "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/adopt" --budget-scale 0.003 \
   --resume > "$work/resume.log" 2>&1; then
