@@ -389,6 +389,9 @@ void read_detector(Section s, DetectorParams& p) {
   p.max_train_minutes = s.number("max_train_minutes", 1e-3, 1e5);
   p.weight_decay = s.number("weight_decay", 0.0, 1.0);
   p.input_noise = s.number("input_noise", 0.0, 10.0);
+  p.class_weights = s.string("class_weights");
+  if (p.class_weights != "none" && p.class_weights != "balanced")
+    s.fail("class_weights", "expected \"none\" or \"balanced\", got \"" + p.class_weights + "\"");
   p.threshold_false_alarms = s.number("threshold_false_alarms", 0.0, 0.5);
   p.threshold_negatives = s.string("threshold_negatives");
   if (p.threshold_negatives != "pooled" && p.threshold_negatives != "each_kind")

@@ -218,6 +218,9 @@ struct DetectorParams {
   double max_train_minutes{};  // wall-time cap of each detector training
   double weight_decay{};       // L2 on the detector's parameters, added to the gradient
   double input_noise{};        // std of Gaussian noise on the standardised training inputs
+  // "none", or "balanced": each class weighs half of the training loss (and
+  // of the validation loss that stops it), as in the paper's 1:1 data set.
+  std::string class_weights{};
   // Share of the validation negatives the exported threshold lets through
   // (a false-alarm budget); 0: the sigmoid's midpoint, 0.5.
   double threshold_false_alarms{};

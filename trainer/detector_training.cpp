@@ -56,28 +56,50 @@ DetectorTrainOptions DetectorTrainOptions::from(const sim::DetectorParams& p) {
   o.eps = p.adadelta_eps;
   o.weight_decay = p.weight_decay;
   o.input_noise = p.input_noise;
+  o.balance_classes = p.class_weights == "balanced";
   o.seed = p.seed;
   return o;
 }
 
 namespace {
 
-double bce(const nn::Mat<float>& p, const float* y, Eigen::Index n) {
+// The loss weight of a negative and of a positive: 1 and 1, or, balanced,
+// n / (2 n_class) each, so that each class weighs half of the mean.
+struct ClassWeights {
+  double negative = 1.0, positive = 1.0;
+  double of(float y) const { return y > 0.5f ? positive : negative; }
+};
+
+ClassWeights class_weights(const std::vector<float>& y, bool balance) {
+  ClassWeights w;
+  if (!balance) return w;
+  const auto pos =
+      static_cast<double>(std::count_if(y.begin(), y.end(), [](float v) { return v > 0.5f; }));
+  const double n = static_cast<double>(y.size()), neg = n - pos;
+  if (pos > 0 && neg > 0) {
+    w.positive = n / (2.0 * pos);
+    w.negative = n / (2.0 * neg);
+  }
+  return w;
+}
+
+double bce(const nn::Mat<float>& p, const float* y, Eigen::Index n, const ClassWeights& w) {
   double s = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const double q = std::clamp(static_cast<double>(p(0, i)), 1e-7, 1.0 - 1e-7);
-    s -= y[i] > 0.5f ? std::log(q) : std::log(1.0 - q);
+    s -= w.of(y[i]) * (y[i] > 0.5f ? std::log(q) : std::log(1.0 - q));
   }
   return s;
 }
 
-double mean_loss(nn::Detector<float>& net, const nn::Mat<float>& x, const std::vector<float>& y) {
+double mean_loss(nn::Detector<float>& net, const nn::Mat<float>& x, const std::vector<float>& y,
+                 const ClassWeights& w) {
   nn::Detector<float>::Pass pass;
   double s = 0;
   const Eigen::Index chunk = 4096;
   for (Eigen::Index c = 0; c < x.cols(); c += chunk) {
     const Eigen::Index n = std::min(chunk, x.cols() - c);
-    s += bce(net.forward(x.middleCols(c, n), pass), y.data() + c, n);
+    s += bce(net.forward(x.middleCols(c, n), pass), y.data() + c, n, w);
   }
   return s / static_cast<double>(std::max<Eigen::Index>(1, x.cols()));
 }
@@ -124,7 +146,9 @@ DetectorFit fit_detector(const nn::ArchSpec& arch, int steps, const nn::Mat<floa
   net.params(params);
   nn::Adadelta<float> opt(params, {o.learning_rate, o.rho, o.eps});
   nn::Detector<float> best = net;
-  fit.best_val_loss = mean_loss(net, zv, y_val);
+  const ClassWeights w_train = class_weights(y_train, o.balance_classes),
+                     w_val = class_weights(y_val, o.balance_classes);
+  fit.best_val_loss = mean_loss(net, zv, y_val, w_val);
   Rng rng(o.seed ^ 0xD37EC7ULL), noise_rng(o.seed ^ 0x9015EULL);
   std::vector<Eigen::Index> order(static_cast<std::size_t>(zt.cols()));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
@@ -154,14 +178,14 @@ DetectorFit fit_detector(const nn::ArchSpec& arch, int steps, const nn::Mat<floa
           for (Eigen::Index r = 0; r < xb.rows(); ++r)
             xb(r, c) += static_cast<float>(o.input_noise * noise_rng.normal());
       const nn::Mat<float>& p = net.forward(xb, pass);
-      train_loss += bce(p, yb.data(), static_cast<Eigen::Index>(B));
+      train_loss += bce(p, yb.data(), static_cast<Eigen::Index>(B), w_train);
       // d mean BCE / dp; the sigmoid's backward multiplies by p (1 - p).
       dp.resize(1, static_cast<Eigen::Index>(B));
       for (std::size_t k = 0; k < B; ++k) {
         const double q = p(0, static_cast<Eigen::Index>(k));
         const double denom = std::max(q * (1.0 - q), 1e-12);
         dp(0, static_cast<Eigen::Index>(k)) =
-            static_cast<float>((q - yb[k]) / denom / static_cast<double>(B));
+            static_cast<float>(w_train.of(yb[k]) * (q - yb[k]) / denom / static_cast<double>(B));
       }
       nn::zero_grads(params);
       net.backward(pass, dp);
@@ -171,7 +195,7 @@ DetectorFit fit_detector(const nn::ArchSpec& arch, int steps, const nn::Mat<floa
       opt.step();
     }
     fit.train_loss.push_back(train_loss / static_cast<double>(order.size()));
-    fit.val_loss.push_back(mean_loss(net, zv, y_val));
+    fit.val_loss.push_back(mean_loss(net, zv, y_val, w_val));
     fit.epochs = epoch;
     if (fit.val_loss.back() < fit.best_val_loss) {
       fit.best_val_loss = fit.val_loss.back();
@@ -425,7 +449,8 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
                            {"data", data_dir.string()},
                            {"bundle", bundle_dir.string()},
                            {"threshold", thr},
-                           {"input", sc.detector.input}};
+                           {"input", sc.detector.input},
+                           {"class_weights", sc.detector.class_weights}};
   // "test" is on clean and attacked frames, as the paper's (and Table 5's)
   // figures; the benign negatives of the test split, if any, only in
   // test_per_eps.

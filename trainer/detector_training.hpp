@@ -43,8 +43,9 @@ struct DetectorTrainOptions {
   double max_minutes = 1e9;
   double rho = 0.9;
   double eps = 1e-6;
-  double weight_decay = 0.0;  // L2, added to each gradient
-  double input_noise = 0.0;   // std of the noise on standardised training inputs
+  double weight_decay = 0.0;     // L2, added to each gradient
+  double input_noise = 0.0;      // std of the noise on standardised training inputs
+  bool balance_classes = false;  // each class weighs half of the losses
   std::uint64_t seed = 1;
   static DetectorTrainOptions from(const sim::DetectorParams& p);
 };

@@ -245,6 +245,49 @@ TEST(DetectorTraining, WeightDecayShrinksAndInputNoiseStillLearns) {
   EXPECT_GT(binary_metrics(predict(net, s.xv), s.yv, 0.5).accuracy, 0.95);
 }
 
+// With few positives in the fit set, balanced class weights give each class
+// half of the loss: the detector then scores the held-out positives higher
+// than the unweighted one does, and still separates the classes.
+TEST(DetectorTraining, BalancedClassWeightsRaiseTheRareClass) {
+  SmallFit s;
+  // Keep one positive in six of the fit and validation sets.
+  auto thin = [](nn::Mat<float>& x, std::vector<float>& y) {
+    std::vector<Eigen::Index> keep;
+    int positives = 0;
+    for (Eigen::Index c = 0; c < x.cols(); ++c)
+      if (y[static_cast<std::size_t>(c)] < 0.5f || positives++ % 6 == 0) keep.push_back(c);
+    nn::Mat<float> xk(x.rows(), static_cast<Eigen::Index>(keep.size()));
+    std::vector<float> yk;
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      xk.col(static_cast<Eigen::Index>(k)) = x.col(keep[k]);
+      yk.push_back(y[static_cast<std::size_t>(keep[k])]);
+    }
+    x = xk;
+    y = yk;
+  };
+  thin(s.xf, s.yf);
+  thin(s.xv, s.yv);
+  DetectorTrainOptions o = s.o;
+  const DetectorFit plain = s.run(o);
+  o.balance_classes = true;
+  const DetectorFit balanced = s.run(o);
+  auto mean_p_of_positives = [&](const DetectorFit& f) {
+    nn::Detector<float> net = f.net;
+    const std::vector<float> p = predict(net, s.xv);
+    double sum = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (s.yv[i] > 0.5f) {
+        sum += p[i];
+        ++n;
+      }
+    return sum / n;
+  };
+  EXPECT_GT(mean_p_of_positives(balanced), mean_p_of_positives(plain) + 0.02);
+  nn::Detector<float> net = balanced.net;
+  EXPECT_GT(binary_metrics(predict(net, s.xv), s.yv, 0.5).accuracy, 0.9);
+}
+
 // The exported threshold lets through at most the budget of the negatives
 // (alarms are p > threshold), ties included, and stays a Q15 probability.
 TEST(DetectorThreshold, FalseAlarmBudgetOnTheNegatives) {
