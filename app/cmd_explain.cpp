@@ -19,6 +19,7 @@
 #include "nn/frame_input.hpp"
 #include "nn/networks.hpp"
 #include "nn/runner.hpp"
+#include "nn/tensor.hpp"
 #include "sim/camera.hpp"
 #include "sim/episode.hpp"
 #include "sim/scenario.hpp"
@@ -113,10 +114,9 @@ void run_explain(ExplainOptions o) {
   // that reads the change too gets 3 more rows, zero: one frame pair has no
   // step before (as at a descent's first step).
   const int F = static_cast<int>(phi.cols());
-  const nn::Mat<double> phi_rows = phi.transpose();  // row-major: action by action
-  const std::vector<double> shap_rows(phi_rows.data(), phi_rows.data() + phi_rows.size());
-  nn::Value<double> s{{b.detector_steps(), 1, F},
-                      nn::detector_input(shap_rows, nullptr, b.detector_reads_change)};
+  nn::Value<double> s{
+      {b.detector_steps(), 1, F},
+      nn::detector_input(nn::row_major<double>(phi), nullptr, b.detector_reads_change)};
   const nn::DetectorModel& det = b.detector_of(o.agent);
   const double p_attack = nn::Runner<double>(det.graph, det.file)
                               .run({{nn::kShapInput, s}})

@@ -4,6 +4,7 @@
 
 #include "common/input_error.hpp"
 #include "nn/export.hpp"
+#include "nn/tensor.hpp"
 
 namespace jezero::codegen {
 
@@ -25,22 +26,13 @@ QAct qact_of(nn::Act a) {
   return QAct::None;
 }
 
-template <class M>
-std::vector<double> row_major(const M& m) {
-  std::vector<double> v(static_cast<std::size_t>(m.rows() * m.cols()));
-  for (Eigen::Index r = 0; r < m.rows(); ++r)
-    for (Eigen::Index c = 0; c < m.cols(); ++c)
-      v[static_cast<std::size_t>(r * m.cols() + c)] = static_cast<double>(m(r, c));
-  return v;
-}
-
 template <class T>
 FDense dense_of(const nn::Dense<T>& d, nn::Act a) {
   FDense f;
   f.in = d.in();
   f.out = d.out();
-  f.w = row_major(d.W);
-  f.b = row_major(d.b);
+  f.w = nn::row_major<double>(d.W);
+  f.b = nn::row_major<double>(d.b);
   f.act = qact_of(a);
   return f;
 }
@@ -111,8 +103,8 @@ FAgent float_agent(const nn::Bundle& b, std::size_t agent) {
     f.cin = c.shape.cin;
     f.cout = c.shape.cout;
     f.px = c.shape.h;
-    f.w = row_major(c.W);
-    f.b = row_major(c.b);
+    f.w = nn::row_major<double>(c.W);
+    f.b = nn::row_major<double>(c.b);
     a.conv.push_back(std::move(f));
   }
   for (std::size_t i = 0; i < actor.extractor.dense.layers.size(); ++i)
@@ -137,10 +129,10 @@ FDetector float_detector(const nn::Bundle& b, std::size_t k) {
   FDetector f;
   f.features = d.lstm.input();
   f.hidden = d.lstm.hidden();
-  f.w = row_major(d.lstm.W);
-  f.r = row_major(d.lstm.R);
+  f.w = nn::row_major<double>(d.lstm.W);
+  f.r = nn::row_major<double>(d.lstm.R);
   const nn::Mat<float> bias = d.lstm.Wb + d.lstm.Rb;
-  f.b = row_major(bias);
+  f.b = nn::row_major<double>(bias);
   for (std::size_t i = 0; i < d.head.layers.size(); ++i)
     f.head.push_back(dense_of(d.head.layers[i], d.head.acts[i]));
   if (f.head.size() != 2 || f.head[0].act != QAct::Relu || f.head[1].act != QAct::Sigmoid ||

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "nn/export.hpp"
+#include "nn/tensor.hpp"
 #include "trainer/bundle_scenario.hpp"
 #include "trainer/shap_dataset.hpp"
 
@@ -51,13 +52,10 @@ double DetectorMonitor::p_attack(int agent, const nn::Mat<float>& shap,
   if (reads_change_ && (previous.rows() != shap.rows() || previous.cols() != shap.cols()))
     throw std::invalid_argument("DetectorMonitor: previous SHAP matrix of another shape");
   nn::Detector<float>& d = detectors_[of_agent_[static_cast<std::size_t>(agent - 1)]];
-  // Row-major, action by action: the layout nn::detector_input reads.
-  shap_rows_ = shap.transpose();
-  if (reads_change_) previous_rows_ = previous.transpose();
-  const auto n = static_cast<std::size_t>(shap.size());
-  column_.resize(static_cast<Eigen::Index>(reads_change_ ? 2 * n : n), 1);
-  nn::detector_input(shap_rows_.data(), reads_change_ ? previous_rows_.data() : nullptr, n,
-                     reads_change_, column_.data());
+  const std::vector<float> rows = nn::row_major<float>(shap),
+                           before = reads_change_ ? nn::row_major<float>(previous) : rows;
+  column_.resize(static_cast<Eigen::Index>(reads_change_ ? 2 * rows.size() : rows.size()), 1);
+  nn::detector_input(rows.data(), before.data(), rows.size(), reads_change_, column_.data());
   return static_cast<double>(d.forward(column_, pass_)(0, 0));
 }
 

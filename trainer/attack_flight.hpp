@@ -69,7 +69,7 @@ class DetectorMonitor {
   double alarm_weight_ = 1.0;
   bool reads_change_ = false;
   nn::Detector<float>::Pass pass_;
-  nn::Mat<float> column_, shap_rows_, previous_rows_;
+  nn::Mat<float> column_;
   nn::Mat<float> last_;  // the stream's last matrix
   int last_step_ = -2, last_agent_ = 0;
 };

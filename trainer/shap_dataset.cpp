@@ -16,6 +16,7 @@
 #include "common/progress.hpp"
 #include "common/rng.hpp"
 #include "common/sha256.hpp"
+#include "nn/tensor.hpp"
 #include "sim/frame_attack.hpp"
 #include "trainer/attack_flight.hpp"
 #include "trainer/attack_tamper.hpp"
@@ -247,12 +248,8 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
     std::vector<float> explained_phi;
     auto matrix_of = [&](const FrameRecord& fr) {
       if (&fr == explained) return explained_phi;
-      const nn::Mat<float>& phi =
-          agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(fr.features.data());
-      std::vector<float> rows;
-      for (Eigen::Index a = 0; a < phi.rows(); ++a)
-        for (Eigen::Index f = 0; f < phi.cols(); ++f) rows.push_back(phi(a, f));
-      return rows;
+      return nn::row_major<float>(
+          agents.explainers.at(static_cast<std::size_t>(fr.agent - 1)).explain(fr.features.data()));
     };
     // frames[i] with its previous frame: the step before, if the same agent
     // flew it, else the frame itself.

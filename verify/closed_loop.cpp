@@ -12,6 +12,7 @@
 #include "nn/deepshap.hpp"
 #include "nn/export.hpp"
 #include "nn/frame_input.hpp"
+#include "nn/tensor.hpp"
 #include "target/alarm_filter.hpp"
 #include "verify/camera_frame.hpp"
 
@@ -155,17 +156,14 @@ ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vecto
                                                      std::vector<double>& phi) {
   nn::Vec<double> x(static_cast<Eigen::Index>(f.size()));
   for (std::size_t i = 0; i < f.size(); ++i) x(static_cast<Eigen::Index>(i)) = f[i];
-  const nn::Mat<double> phi_rows =
-      nn::deep_shap(heads_.at(static_cast<std::size_t>(agent - 1)), x,
-                    backgrounds_.at(static_cast<std::size_t>(agent - 1)))
-          .transpose();  // row-major: action by action
-  phi.assign(phi_rows.data(), phi_rows.data() + phi_rows.size());
+  const nn::Mat<double> m = nn::deep_shap(heads_.at(static_cast<std::size_t>(agent - 1)), x,
+                                          backgrounds_.at(static_cast<std::size_t>(agent - 1)));
+  phi = nn::row_major<double>(m);
   // Detector input [steps, 1, F]: row k holds the SHAP values of action k;
   // a detector that reads the change then gets rows 3..5, their change.
-  const auto F = static_cast<std::int64_t>(phi_rows.rows());
   std::vector<double> rows = nn::detector_input(phi, before, reads_change_);
-  const auto steps = static_cast<std::int64_t>(rows.size()) / F;
-  nn::Value<double> s{{steps, 1, F}, std::move(rows)};
+  const auto steps = static_cast<std::int64_t>(rows.size()) / m.cols();
+  nn::Value<double> s{{steps, 1, m.cols()}, std::move(rows)};
   nn::Runner<double>& det = detectors_[detector_of_.at(static_cast<std::size_t>(agent - 1))];
   const double p = det.run({{nn::kShapInput, s}}).at(nn::kAttackProb).data[0];
   return {p, p > threshold_.at(static_cast<std::size_t>(agent - 1))};
