@@ -348,6 +348,10 @@ void read_train(Section s, TrainParams& p) {
   p.dagger_rounds = s.integers("dagger_rounds", 3, 3, 0, 1000);
   p.dagger_episodes = s.integers("dagger_episodes", 3, 3, 1, 1000000);
   p.dagger_validation_episodes = s.integers("dagger_validation_episodes", 3, 3, 0, 1000000);
+  p.handover_judged_by = s.string("handover_judged_by");
+  if (p.handover_judged_by != "view" && p.handover_judged_by != "landing")
+    s.fail("handover_judged_by",
+           "expected \"view\" or \"landing\", got \"" + p.handover_judged_by + "\"");
   p.dagger_expert_share = s.number("dagger_expert_share", 0.0, 1.0);
   p.dagger_epochs = static_cast<int>(s.integer("dagger_epochs", 1, 100000));
   p.sac_env_steps = s.integers("sac_env_steps", 3, 3, 0, 100000000);

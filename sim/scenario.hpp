@@ -165,6 +165,11 @@ struct TrainParams {
   // per agent: the start states every iterate flies without the expert; the
   // best ships (0: the last iterate ships)
   std::vector<int> dagger_validation_episodes;
+  // how agent k < 3's iterates and SAC-or-cloned choice are judged when the
+  // agents after it are adopted (--retrain-to): "landing", by the landings
+  // they make from its hand-overs; "view", by hand-overs with the target in
+  // view (as when the later agents are not trained yet)
+  std::string handover_judged_by{};
   double dagger_expert_share{};    // beta: in round r each step is the expert's with beta^r
   int dagger_epochs{};             // estimator passes over the aggregated data per round
   std::vector<int> sac_env_steps;  // per agent: environment steps of SAC

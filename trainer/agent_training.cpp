@@ -208,13 +208,63 @@ struct StepFigures {
   OwnFlightFigures& figures;
 };
 
+// What agent k's flights are judged by. Alone, by its band: a hand-over with
+// the target in the next agent's view (agent 3: a landing). With the agents
+// after it fixed (adopted from a bundle; later[j] flies band k + 1 + j), by
+// the landing those agents make from its hand-over: the hand-overs in view
+// that agent 3 does not land from cost the evaluation as much as any other
+// failure (docs/training.md, "Judged by the landing").
+struct Judge {
+  int k;
+  std::vector<nn::Actor<float>>* later = nullptr;  // null: by the band
+
+  bool flies_on() const { return k < 3 && later != nullptr; }
+  std::string goal() const {
+    if (k == 3) return "landed";
+    return flies_on() ? "handed_over/landed" : "handed_over";
+  }
+  std::string described() const {
+    if (!flies_on()) return k < 3 ? "hand over in view" : "land";
+    return fmt::format("land, agents {} to 3 adopted", k + 1);
+  }
+  // Hand-overs out of view count when the later agents land from them.
+  int count(const std::map<std::string, int>& outcomes) const {
+    int c = 0;
+    for (const auto& [o, n] : outcomes) {
+      if (o == goal() || (flies_on() && o == "handed_over_target_unseen/landed")) c += n;
+    }
+    return c;
+  }
+};
+
+// After agent k's hand-over, flies on from the camera with the later agents
+// (and agent k again, should the lander climb back into its band) until the
+// episode ends; returns how it ended.
+std::string fly_on(sim::LandingEnv& env, int k, nn::Actor<float>& own,
+                   std::vector<nn::Actor<float>>& later, FrameActor& run) {
+  for (;;) {
+    const int agent = env.agent();
+    if (agent < k) return "climbed_out";
+    nn::Actor<float>& a = agent == k ? own : later.at(static_cast<std::size_t>(agent - k - 1));
+    const sim::Observation& o = env.observation();
+    run.run(a, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
+    const sim::StepResult& r =
+        env.step(Eigen::Vector3d(run.action()[0], run.action()[1], run.action()[2]));
+    if (r.outcome != sim::Outcome::kRunning) return std::string(sim::to_string(r.outcome));
+  }
+}
+
 // Flies agent k's mean policy from the camera over its band from `n` start
 // states; the states where it enters band k + 1 go to `handed`. With
 // `scored` null (the DAgger iterates' validation), only the outcomes count.
-std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<float>& actor, int n,
+// When `judge` flies on, a hand-over's outcome is "handed_over/<how the
+// later agents ended it>".
+std::map<std::string, int> band_flights(sim::LandingEnv& env, const Judge& judge,
+                                        nn::Actor<float>& actor, int n,
                                         const std::function<void(int)>& reset,
                                         std::vector<HandOver>& handed, const std::string& what,
                                         const StepFigures* scored) {
+  const int k = judge.k;
   std::map<std::string, int> outcomes;
   FrameActor run(env.scenario().camera.image_px);
   nn::Mat<float> features, estimate;
@@ -242,6 +292,7 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, int k, nn::Actor<f
         // target from is reported apart and does not count for selection.
         if (!sim::sees_target(env.scenario().camera, env.state().p_m))
           outcome = "handed_over_target_unseen";
+        if (judge.flies_on()) outcome += "/" + fly_on(env, k, actor, *judge.later, run);
       }
     }
     ++outcomes[outcome];
@@ -284,15 +335,6 @@ void save_curve(const fs::path& path, const LearningCurve& curve) {
   });
 }
 
-// What agent k's flights are judged by: a hand-over with the target in the
-// next agent's view, or (agent 3) a landing.
-const char* goal_name(int k) { return k < 3 ? "handed_over" : "landed"; }
-
-int goal_count(const std::map<std::string, int>& outcomes, int k) {
-  const auto it = outcomes.find(goal_name(k));
-  return it == outcomes.end() ? 0 : it->second;
-}
-
 // The DAgger rounds of agent k (trainer/dagger.hpp), each checkpointed:
 // returns the demonstrations plus every labelled on-policy step. `reset`
 // starts episode e of a round.
@@ -304,11 +346,12 @@ int goal_count(const std::map<std::string, int>& outcomes, int k) {
 // the last, and here the last is often worse (docs/training.md, "The best
 // DAgger iterate"). Without it, `actor` holds the last round's extractor and
 // the head the caller clones.
-BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
+BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, const Judge& judge,
                     nn::Actor<float>& actor, nn::Dense<float>& head, Sac& sac,
                     const BandData& demos, const std::function<const FrameSet&()>& pairs,
                     int bc_updates, nn::Rng& rng, nlohmann::json& report,
                     const std::function<void(int, int)>& reset, const ValidateIterate& validate) {
+  const int k = judge.k;
   const sim::TrainParams& tp = ctx.scenario.train;
   const fs::path path = ctx.layout.dagger(k);
   BandData data;
@@ -340,9 +383,9 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
   // the best so far.
   const auto score = [&](int after) {
     const std::map<std::string, int> o = validate(actor, after);
-    const int c = goal_count(o, k);
+    const int c = judge.count(o);
     spdlog::info("agent {}: DAgger iterate after {} rounds: {} of the validation flights {}", k,
-                 after, c, k < 3 ? "hand over in view" : "land");
+                 after, c, judge.described());
     const bool kept = best.offer(after, c);
     if (kept && after < tp.dagger_rounds[band]) {
       save_actor(best_actor, actor);
@@ -401,7 +444,7 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
     }
     report["dagger_choice"] = {
         {"validation_episodes", tp.dagger_validation_episodes[band]},
-        {"goal", goal_name(k)},
+        {"goal", judge.goal()},
         {"last_iterate", last},
         {"last_behaviour_cloning_mse", bc},
         {"chosen_after_rounds", best.after()},
@@ -416,13 +459,15 @@ BandData run_dagger(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k
 }  // namespace
 
 AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
-                        const BandData& demos, const std::vector<HandOver>& start_states) {
+                        const BandData& demos, const std::vector<HandOver>& start_states,
+                        std::vector<nn::Actor<float>> later) {
   const sim::Scenario& sc = ctx.scenario;
   const sim::TrainParams& tp = sc.train;
   const RunLayout& L = ctx.layout;
   const fs::path report_path = L.root / ("agent" + std::to_string(k) + "_report.json");
   AgentResult res{nn::Actor<float>(ctx.arch), {}, {}, {}};
   nn::Actor<float>& actor = res.actor;
+  const Judge judge{k, later.empty() || tp.handover_judged_by != "landing" ? nullptr : &later};
   nn::Rng rng(tp.seed * 1000003ULL + static_cast<std::uint64_t>(k));
   actor.init(rng);
 
@@ -525,7 +570,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
       validate = [&, n](nn::Actor<float>& candidate, int after) {
         std::vector<HandOver> handed;
         return band_flights(
-            env, k, candidate, n,
+            env, judge, candidate, n,
             [&](int e) {
               reset_at_start(
                   kValidationStream, static_cast<std::uint64_t>(e),
@@ -535,7 +580,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
       };
     }
     const BandData data = run_dagger(
-        ctx, env, k, actor, head, sac, demos, pairs, bc_updates, rng, res.report,
+        ctx, env, judge, actor, head, sac, demos, pairs, bc_updates, rng, res.report,
         [&](int round, int e) {
           const auto pick = static_cast<std::size_t>(rng.next());
           reset_at_start(30 + 3 * static_cast<std::uint64_t>(round), static_cast<std::uint64_t>(e),
@@ -680,16 +725,17 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
     const auto labeller = sim::BaselineController::labeller(sc, env.dynamics());
     OwnFlightFigures f_sac(sc, k), f_cloned(sc, k);
     const StepFigures s_sac{head, labeller, f_sac}, s_cloned{head, labeller, f_cloned};
-    const auto o_sac = band_flights(env, k, actor, n, reset, h_sac, "SAC", &s_sac);
-    const auto o_cloned = band_flights(env, k, cloned, n, reset, h_cloned, "cloned", &s_cloned);
-    const std::string goal = goal_name(k);
-    const auto count = [&](const std::map<std::string, int>& o) { return goal_count(o, k); };
+    const auto o_sac = band_flights(env, judge, actor, n, reset, h_sac, "SAC", &s_sac);
+    const auto o_cloned = band_flights(env, judge, cloned, n, reset, h_cloned, "cloned", &s_cloned);
+    const std::string goal = judge.goal();
+    const auto count = [&](const std::map<std::string, int>& o) { return judge.count(o); };
     const bool keep_sac = count(o_sac) >= count(o_cloned);
     if (!keep_sac) actor = cloned;
     res.next_start_states = keep_sac ? h_sac : h_cloned;
     res.report["selection"] = {
         {"episodes", n},
         {"goal", goal},
+        {"judged_by", judge.described()},
         {"sac", o_sac},
         {"cloned", o_cloned},
         {"own_flights", {{"sac", f_sac.json(h_sac)}, {"cloned", f_cloned.json(h_cloned)}}},
@@ -712,8 +758,9 @@ AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   AgentResult res{actor, {}, {}, {}};
   const int n = selection_episodes(ctx);
   std::vector<HandOver> handed;
+  const Judge judge{k};
   const auto outcomes = band_flights(
-      env, k, res.actor, n,
+      env, judge, res.actor, n,
       [&](int e) {
         reset_to_start(env, ctx.scenario.train, k, start_states, kSelectionStream,
                        static_cast<std::uint64_t>(e), static_cast<std::size_t>(e));
@@ -721,9 +768,9 @@ AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
       handed, "adopted", nullptr);
   res.report["adopted"] = source;
   res.report["selection"] = {
-      {"episodes", n}, {"goal", goal_name(k)}, {"adopted", outcomes}, {"shipped", "adopted"}};
+      {"episodes", n}, {"goal", judge.goal()}, {"adopted", outcomes}, {"shipped", "adopted"}};
   spdlog::info("agent {}: adopted from {}; {} of {} flights {}", k, source.at("bundle").dump(),
-               goal_count(outcomes, k), n, goal_name(k));
+               judge.count(outcomes), n, judge.described());
   if (k < 3) save_handovers(L.handover(k + 1), handed);
   res.next_start_states = std::move(handed);
   save_curve(L.curve(k), res.curve);

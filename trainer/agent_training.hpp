@@ -35,8 +35,13 @@ struct AgentResult {
 };
 
 // Trains agent k (1..3) from its band's demonstrations and start states.
+// `later` is empty, or the fixed agents after k (later[j] flies band
+// k + 1 + j): then its DAgger iterates and its SAC-or-cloned choice are
+// judged by the landings those agents make from its hand-overs, not by
+// hand-overs in view.
 AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
-                        const BandData& demos, const std::vector<HandOver>& start_states);
+                        const BandData& demos, const std::vector<HandOver>& start_states,
+                        std::vector<nn::Actor<float>> later = {});
 
 // Takes agent k as trained elsewhere (a bundle's actor) instead of training
 // it: flies it from the start states its selection would fly, reports the

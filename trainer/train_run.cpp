@@ -61,6 +61,16 @@ struct AdoptedAgents {
     return static_cast<std::size_t>(k - 1) < actors.size() &&
            actors[static_cast<std::size_t>(k - 1)].has_value();
   }
+  // The agents after k when all of them are adopted (else none): agent k is
+  // then judged by the landings they make from its hand-overs.
+  std::vector<nn::Actor<float>> after(int k) const {
+    std::vector<nn::Actor<float>> out;
+    for (int j = k + 1; j <= 3; ++j) {
+      if (!adopts(j)) return {};
+      out.push_back(*actors[static_cast<std::size_t>(j - 1)]);
+    }
+    return out;
+  }
 };
 
 AdoptedAgents adopted_agents(const TrainOptions& opt, const sim::Scenario& sc,
@@ -192,7 +202,7 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
     const auto i = static_cast<std::size_t>(k - 1);
     AgentResult r = adopted.adopts(k) && !fs::exists(L.actor_done(k))
                         ? adopt_agent(ctx, env, k, *adopted.actors[i], starts, adopted.sources[i])
-                        : train_agent(ctx, env, k, demos[i], starts);
+                        : train_agent(ctx, env, k, demos[i], starts, adopted.after(k));
     reports["agent" + std::to_string(k)] = r.report;
     starts = std::move(r.next_start_states);
     actors.push_back(std::move(r.actor));

@@ -66,25 +66,57 @@ assert "--agents-from" in m["training"]["command"], m["training"]
 assert json.load(open(f"{adopt}/run.json"))["agents_from"]["retrain_from"] == 3
 print("adopted agents 1 and 2 hand over as the run's; agent 3 retrained to the same bytes")
 PY
-# Agent 2 alone trained again, agents 1 and 3 adopted: agent 2 comes out the
-# run's own, and agent 3 is the bundle's, flown from agent 2's hand-overs.
+# Agent 2 alone trained again, agents 1 and 3 adopted: agent 2's policies are
+# the run's own, and with agent 3 fixed they are judged by the landings agent
+# 3 makes from their hand-overs.
 "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/only2" --budget-scale 0.003 \
   --agents-from "$work/run/bundle" --retrain-from 2 --retrain-to 2 > "$work/only2.log" 2>&1 ||
   { tail -30 "$work/only2.log"; exit 1; }
-for k in 1 2 3; do
+for k in 1 3; do
   cmp "$work/run/bundle/agent$k.onnx" "$work/only2/bundle/agent$k.onnx" ||
     { echo "agent $k differs from the run's (--retrain-to 2)"; exit 1; }
 done
-python3 - "$work/only2" <<'PY'
-import json, sys
-run = sys.argv[1]
+python3 - "$work/run" "$work/only2" <<'PY'
+import json, sys, collections
+run, only2 = sys.argv[1:]
 for k, adopted in ((1, True), (2, False), (3, True)):
-    r = json.load(open(f"{run}/agent{k}_report.json"))
+    r = json.load(open(f"{only2}/agent{k}_report.json"))
     assert ("adopted" in r) == adopted, (k, list(r))
-a = json.load(open(f"{run}/run.json"))["agents_from"]
+a = json.load(open(f"{only2}/run.json"))["agents_from"]
 assert a["retrain_from"] == 2 and a["retrain_to"] == 2, a
-print("agent 2 retrained alone to the same bytes; agents 1 and 3 adopted")
+mine = json.load(open(f"{run}/agent2_report.json"))["selection"]
+sel = json.load(open(f"{only2}/agent2_report.json"))["selection"]
+assert sel["goal"] == "handed_over/landed", sel
+def in_band(o):  # the outcome of the band flight alone, before agent 3 flew on
+    c = collections.Counter()
+    for key, n in o.items():
+        c[key.split("/")[0]] += n
+    return dict(c)
+landed = {}
+for p in ("sac", "cloned"):
+    assert in_band(sel[p]) == mine[p], (p, sel[p], mine[p])
+    for key in sel[p]:
+        assert key.startswith("handed_over") == ("/" in key), key
+    landed[p] = sum(n for key, n in sel[p].items() if key.endswith("/landed"))
+assert sel["shipped"] == ("sac" if landed["sac"] >= landed["cloned"] else "cloned"), (sel, landed)
+print("agent 2 retrained alone flies as the run's; judged by agent 3's landings", landed,
+      "ships", sel["shipped"], "(the run's own choice:", mine["shipped"] + ")")
 PY
+if python3 -c "import json,sys; a=json.load(open(sys.argv[1])); b=json.load(open(sys.argv[2])); sys.exit(a['selection']['shipped'] != b['selection']['shipped'])" \
+  "$work/run/agent2_report.json" "$work/only2/agent2_report.json"; then
+  cmp "$work/run/bundle/agent2.onnx" "$work/only2/bundle/agent2.onnx" ||
+    { echo "agent 2 differs from the run's policy of the same name"; exit 1; }
+fi
+# Judged by the target in view instead, agent 2 trained again is the run's own.
+sed 's/^handover_judged_by = .*/handover_judged_by = "view"/' "$work/configs/tiny.toml" > "$work/configs/view.toml"
+grep -q '^handover_judged_by = "view"' "$work/configs/view.toml"
+"$jezero" train --scenario "$work/configs/view.toml" --out "$work/only2view" --budget-scale 0.003 \
+  --agents-from "$work/run/bundle" --retrain-from 2 --retrain-to 2 > "$work/only2view.log" 2>&1 ||
+  { tail -30 "$work/only2view.log"; exit 1; }
+cmp "$work/run/bundle/agent2.onnx" "$work/only2view/bundle/agent2.onnx" ||
+  { echo "agent 2 judged by view differs from the run's"; exit 1; }
+python3 -c "import json,sys; s=json.load(open(sys.argv[1]))['selection']; assert s['goal'] == 'handed_over', s" \
+  "$work/only2view/agent2_report.json"
 if "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/only3" --budget-scale 0.003 \
   --agents-from "$work/run/bundle" --retrain-from 3 --retrain-to 2 > "$work/only3.log" 2>&1; then
   echo "--retrain-to below --retrain-from was accepted"; exit 1

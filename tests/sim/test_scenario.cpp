@@ -130,6 +130,13 @@ TEST(Scenario, EstimatorLateralPositionNamesTheBadEntry) {
               HasSubstr("'train.estimator_lateral_position[0]': expected a string"));
 }
 
+TEST(Scenario, HandOverJudgeIsLandingOrView) {
+  EXPECT_EQ(shipped_scenario().train.handover_judged_by, "landing");
+  EXPECT_THAT(error_of("handover_judged_by = \"landing\"", "handover_judged_by = \"fuel\""),
+              HasSubstr("'train.handover_judged_by': expected \"view\" or \"landing\", got "
+                        "\"fuel\""));
+}
+
 TEST(Scenario, DetectorInputNamesWhatItReads) {
   const std::string key = "input = \"shap\"";
   EXPECT_THAT(error_of(key, "input = \"pixels\""),
