@@ -42,14 +42,15 @@ void register_train(CLI::App& app) {
                                "take the agents before --retrain-from from this bundle; they fly "
                                "their selection flights to hand over to the first one trained");
   cmd->add_option("--retrain-from", o->retrain_from,
-                  "first agent trained with --agents-from (2: agents 2 and 3; 3: agent 3 only)")
-      ->check(CLI::Range(2, 3))
+                  "first agent trained with --agents-from (2: agents 2 and 3; 3: agent 3 only; "
+                  "1 with --retrain-to 1 or 2)")
+      ->check(CLI::Range(1, 3))
       ->needs(from)
       ->capture_default_str();
   cmd->add_option("--retrain-to", o->retrain_to,
                   "last agent trained with --agents-from; the agents after it are adopted too "
                   "(--retrain-from 2 --retrain-to 2: agent 2 only, on the bundle's agent 3)")
-      ->check(CLI::Range(2, 3))
+      ->check(CLI::Range(1, 3))
       ->needs(from)
       ->capture_default_str();
   cmd->callback([o] {

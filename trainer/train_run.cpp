@@ -77,9 +77,13 @@ AdoptedAgents adopted_agents(const TrainOptions& opt, const sim::Scenario& sc,
                              const nn::ArchSpec& arch) {
   AdoptedAgents out;
   if (opt.agents_from.empty()) return out;
-  if (opt.retrain_from < 2 || opt.retrain_from > 3) {
+  // Agent 1 is retrained only below adopted agents: retraining 1 to 3 adopts nothing.
+  if (opt.retrain_from < 1 || opt.retrain_from > 3 ||
+      (opt.retrain_from == 1 && opt.retrain_to == 3)) {
     throw InputError("--retrain-from", "",
-                     "expected 2 or 3 with --agents-from, got " + std::to_string(opt.retrain_from));
+                     "expected 2 or 3 with --agents-from, or 1 with --retrain-to 1 or 2, got " +
+                         std::to_string(opt.retrain_from) + " (--retrain-to " +
+                         std::to_string(opt.retrain_to) + ")");
   }
   if (opt.retrain_to < opt.retrain_from || opt.retrain_to > 3) {
     throw InputError("--retrain-to", "",

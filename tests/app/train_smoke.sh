@@ -107,6 +107,34 @@ if python3 -c "import json,sys; a=json.load(open(sys.argv[1])); b=json.load(open
   cmp "$work/run/bundle/agent2.onnx" "$work/only2/bundle/agent2.onnx" ||
     { echo "agent 2 differs from the run's policy of the same name"; exit 1; }
 fi
+# Agent 1 alone, judged by the landings agents 2 and 3 make after it; agent 1
+# retrained with nothing adopted below it is refused.
+"$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/only1" --budget-scale 0.003 \
+  --agents-from "$work/run/bundle" --retrain-from 1 --retrain-to 1 > "$work/only1.log" 2>&1 ||
+  { tail -30 "$work/only1.log"; exit 1; }
+for k in 2 3; do
+  cmp "$work/run/bundle/agent$k.onnx" "$work/only1/bundle/agent$k.onnx" ||
+    { echo "agent $k differs from the run's (--retrain-from 1 --retrain-to 1)"; exit 1; }
+done
+python3 - "$work/run" "$work/only1" <<'PY'
+import json, sys
+run, only1 = sys.argv[1:]
+assert "adopted" not in json.load(open(f"{only1}/agent1_report.json"))
+sel = json.load(open(f"{only1}/agent1_report.json"))["selection"]
+mine = json.load(open(f"{run}/agent1_report.json"))["selection"]
+assert sel["goal"] == "handed_over/landed", sel
+for p in ("sac", "cloned"):  # the run's own two policies, flown on past the hand-over
+    band = {}
+    for key, n in sel[p].items():
+        band[key.split("/")[0]] = band.get(key.split("/")[0], 0) + n
+    assert band == mine[p], (p, sel[p], mine[p])
+print("agent 1 retrained alone, judged by the landings of agents 2 and 3")
+PY
+if "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/all1" --budget-scale 0.003 \
+  --agents-from "$work/run/bundle" --retrain-from 1 > "$work/all1.log" 2>&1; then
+  echo "--retrain-from 1 without --retrain-to was accepted"; exit 1
+fi
+grep -q -- "--retrain-from.*--retrain-to 1 or 2" "$work/all1.log" || { cat "$work/all1.log"; exit 1; }
 # Judged by the target in view instead, agent 2 trained again is the run's own.
 sed 's/^handover_judged_by = .*/handover_judged_by = "view"/' "$work/configs/tiny.toml" > "$work/configs/view.toml"
 grep -q '^handover_judged_by = "view"' "$work/configs/view.toml"
