@@ -150,6 +150,15 @@ struct Critic {
   std::int64_t param_count() const;
 };
 
+// Whether the frame agent flies at `step` has a step before for the change
+// input: the one explained last, if the same agent flew it one step earlier.
+// A new agent's first frame, or one after a gap, has none (a change of 0).
+// In flight, target/executive.cpp applies the same rule.
+inline bool is_step_after(int agent_before, std::int64_t step_before, int agent,
+                          std::int64_t step) {
+  return agent_before == agent && step_before + 1 == step;
+}
+
 // One frame's detector input, row by row, as the LSTM and the detector
 // graphs read it: the n = A F SHAP values (action by action), then, when
 // with_change, their change since `before` (the same agent's n values one

@@ -225,7 +225,7 @@ struct Judge {
   }
   std::string described() const {
     if (!flies_on()) return k < 3 ? "hand over in view" : "land";
-    return fmt::format("land, agents {} to 3 adopted", k + 1);
+    return k == 2 ? "land, agent 3 adopted" : "land, agents 2 and 3 adopted";
   }
   // Hand-overs out of view count when the later agents land from them.
   int count(const std::map<std::string, int>& outcomes) const {

@@ -60,7 +60,7 @@ double DetectorMonitor::p_attack(int agent, const nn::Mat<float>& shap,
 }
 
 double DetectorMonitor::next(int step, int agent, const nn::Mat<float>& shap) {
-  const bool chained = last_agent_ == agent && last_step_ + 1 == step;
+  const bool chained = nn::is_step_after(last_agent_, last_step_, agent, step);
   const double p = p_attack(agent, shap, chained ? last_ : shap);
   observe(step, agent, shap);
   return p;

@@ -256,7 +256,7 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
     auto add = [&](const std::vector<FrameRecord>& frames, std::size_t i, bool attacked) {
       const FrameRecord& fr = frames[i];
       const bool chained =
-          i > 0 && frames[i - 1].agent == fr.agent && frames[i - 1].step + 1 == fr.step;
+          i > 0 && nn::is_step_after(frames[i - 1].agent, frames[i - 1].step, fr.agent, fr.step);
       const FrameRecord& prev = chained ? frames[i - 1] : fr;
       const std::vector<float> prev_phi = chained ? matrix_of(prev) : std::vector<float>{};
       std::vector<float> phi = matrix_of(fr);

@@ -221,15 +221,16 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
     if (judged || (reads_change_ && (step + 1) % every == 0)) {
       std::int16_t p_q15 = 0;
       bool frame_attack = false;
-      const bool chained = before_step + 1 == step;
-      if (lib_.monitor_step(
-              fixed_agent, features_q_.data(),
-              chained && before_fixed_agent == fixed_agent ? shap_before.data() : nullptr,
-              shap_q_.data(), &p_q15, &frame_attack) != 0)
+      if (lib_.monitor_step(fixed_agent, features_q_.data(),
+                            nn::is_step_after(before_fixed_agent, before_step, fixed_agent, step)
+                                ? shap_before.data()
+                                : nullptr,
+                            shap_q_.data(), &p_q15, &frame_attack) != 0)
         throw std::runtime_error(fmt::format("monitor_step refused agent {}", fixed_agent));
-      FloatDecision fd =
-          float_detector(agent, frame_actor_.features(),
-                         chained && before_float_agent == agent ? &phi_before : nullptr, phi);
+      FloatDecision fd = float_detector(
+          agent, frame_actor_.features(),
+          nn::is_step_after(before_float_agent, before_step, agent, step) ? &phi_before : nullptr,
+          phi);
       shap_before = shap_q_;
       phi_before = phi;
       before_step = step;
