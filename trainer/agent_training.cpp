@@ -213,7 +213,8 @@ struct StepFigures {
 // after it fixed (adopted from a bundle; later[j] flies band k + 1 + j), by
 // the landing those agents make from its hand-over: the hand-overs in view
 // that agent 3 does not land from cost the evaluation as much as any other
-// failure (docs/training.md, "Judged by the landing").
+// failure (docs/training.md, "Retraining the lower agents against a
+// bundle's upper ones" and "Agent 2 judged by agent 3's landings").
 struct Judge {
   int k;
   std::vector<nn::Actor<float>>* later = nullptr;  // null: by the band
