@@ -217,7 +217,7 @@ struct StepFigures {
 // bundle's upper ones" and "Agent 2 judged by agent 3's landings").
 struct Judge {
   int k;
-  std::vector<nn::Actor<float>>* later = nullptr;  // null: by the band
+  const std::vector<nn::Actor<float>>* later = nullptr;  // null: by the band
 
   bool flies_on() const { return k < 3 && later != nullptr; }
   std::string goal() const {
@@ -238,19 +238,13 @@ struct Judge {
   }
 };
 
-// After agent k's hand-over, flies on from the camera with the later agents
-// (and agent k again, should the lander climb back into its band) until the
-// episode ends; returns how it ended.
-std::string fly_on(sim::LandingEnv& env, int k, nn::Actor<float>& own,
-                   std::vector<nn::Actor<float>>& later, FrameActor& run) {
+// After agent k's hand-over, flies on from the camera with `agents` (agent
+// k again, should the lander climb back into its band) until the episode
+// ends; returns how it ended.
+std::string fly_on(sim::LandingEnv& env, int k, VisionPolicy& agents) {
   for (;;) {
-    const int agent = env.agent();
-    if (agent < k) return "climbed_out";
-    nn::Actor<float>& a = agent == k ? own : later.at(static_cast<std::size_t>(agent - k - 1));
-    const sim::Observation& o = env.observation();
-    run.run(a, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
-    const sim::StepResult& r =
-        env.step(Eigen::Vector3d(run.action()[0], run.action()[1], run.action()[2]));
+    if (env.agent() < k) return "climbed_out";
+    const sim::StepResult& r = env.step(agents.act(env));
     if (r.outcome != sim::Outcome::kRunning) return std::string(sim::to_string(r.outcome));
   }
 }
@@ -269,6 +263,16 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, const Judge& judge
   std::map<std::string, int> outcomes;
   FrameActor run(env.scenario().camera.image_px);
   nn::Mat<float> features, estimate;
+  // Past a hand-over: `actor` in its band, the later agents below it. The
+  // bands above k never fly on (leaving band k upwards ends the flight), so
+  // `actor` stands in for them too.
+  std::optional<VisionPolicy> on;
+  if (judge.flies_on()) {
+    std::vector<nn::Actor<float>> three;
+    for (int j = 1; j <= 3; ++j)
+      three.push_back(j <= k ? actor : judge.later->at(static_cast<std::size_t>(j - k - 1)));
+    on.emplace(std::move(three), env.scenario().camera.image_px);
+  }
   Progress progress(fmt::format("agent {} flights, {} policy", k, what), n, "flights");
   for (int e = 0; e < n; ++e) {
     reset(e);
@@ -293,7 +297,7 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, const Judge& judge
         // target from is reported apart and does not count for selection.
         if (!sim::sees_target(env.scenario().camera, env.state().p_m))
           outcome = "handed_over_target_unseen";
-        if (judge.flies_on()) outcome += "/" + fly_on(env, k, actor, *judge.later, run);
+        if (on) outcome += "/" + fly_on(env, k, *on);
       }
     }
     ++outcomes[outcome];
@@ -468,7 +472,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   const fs::path report_path = L.root / ("agent" + std::to_string(k) + "_report.json");
   AgentResult res{nn::Actor<float>(ctx.arch), {}, {}, {}};
   nn::Actor<float>& actor = res.actor;
-  const Judge judge{k, later.empty() || tp.handover_judged_by != "landing" ? nullptr : &later};
+  const Judge judge{k, later.empty() ? nullptr : &later};
   nn::Rng rng(tp.seed * 1000003ULL + static_cast<std::uint64_t>(k));
   actor.init(rng);
 

@@ -63,8 +63,9 @@ struct AdoptedAgents {
   }
   // The agents after k when all of them are adopted (else none): agent k is
   // then judged by the landings they make from its hand-overs.
-  std::vector<nn::Actor<float>> after(int k) const {
-    std::vector<nn::Actor<float>> out;
+  using Actors = std::vector<nn::Actor<float>>;
+  Actors after(int k) const {
+    Actors out;
     for (int j = k + 1; j <= 3; ++j) {
       if (!adopts(j)) return {};
       out.push_back(*actors[static_cast<std::size_t>(j - 1)]);
@@ -204,9 +205,12 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
       starts = demos[static_cast<std::size_t>(k - 1)].entries;
     }
     const auto i = static_cast<std::size_t>(k - 1);
+    // "view" judges agent k by its band even above adopted agents.
+    const bool by_landing = sc.train.handover_judged_by == "landing";
     AgentResult r = adopted.adopts(k) && !fs::exists(L.actor_done(k))
                         ? adopt_agent(ctx, env, k, *adopted.actors[i], starts, adopted.sources[i])
-                        : train_agent(ctx, env, k, demos[i], starts, adopted.after(k));
+                        : train_agent(ctx, env, k, demos[i], starts,
+                                      by_landing ? adopted.after(k) : AdoptedAgents::Actors{});
     reports["agent" + std::to_string(k)] = r.report;
     starts = std::move(r.next_start_states);
     actors.push_back(std::move(r.actor));

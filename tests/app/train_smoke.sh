@@ -42,17 +42,28 @@ print("DAgger iterate choice checked for agents 2 and 3; cloning updates", updat
 PY
 if find "$work/run" -name '*.tmp*' | grep -q .; then echo "temporary file left behind"; exit 1; fi
 
+# retrain NAME FROM TO [SCENARIO]: agents FROM..TO trained again into
+# $work/NAME on the run's bundle; every agent outside FROM..TO must come out
+# the bundle's own, byte for byte.
+retrain() {
+  local name=$1 from=$2 to=$3 scenario=${4:-$work/configs/tiny.toml}
+  "$jezero" train --scenario "$scenario" --out "$work/$name" --budget-scale 0.003 \
+    --agents-from "$work/run/bundle" --retrain-from "$from" --retrain-to "$to" > "$work/$name.log" 2>&1 ||
+    { tail -30 "$work/$name.log"; exit 1; }
+  for k in 1 2 3; do
+    if ((k < from || k > to)); then
+      cmp "$work/run/bundle/agent$k.onnx" "$work/$name/bundle/agent$k.onnx" ||
+        { echo "adopted agent $k differs from the run's ($name)"; exit 1; }
+    fi
+  done
+}
 # Agents 1 and 2 adopted from the run's bundle, agent 3 trained again with the
 # same seed: the adopted agents fly the same selection flights as the
 # policies the run shipped, so they hand over the same states, and agent 3
 # comes out byte for byte the run's own.
-"$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/adopt" --budget-scale 0.003 \
-  --agents-from "$work/run/bundle" --retrain-from 3 > "$work/adopt.log" 2>&1 ||
-  { tail -30 "$work/adopt.log"; exit 1; }
-for k in 1 2 3; do
-  cmp "$work/run/bundle/agent$k.onnx" "$work/adopt/bundle/agent$k.onnx" ||
-    { echo "agent $k differs from the run's"; exit 1; }
-done
+retrain adopt 3 3
+cmp "$work/run/bundle/agent3.onnx" "$work/adopt/bundle/agent3.onnx" ||
+  { echo "agent 3 differs from the run's"; exit 1; }
 python3 - "$work/run" "$work/adopt" <<'PY'
 import json, sys
 run, adopt = sys.argv[1:]
@@ -66,70 +77,45 @@ assert "--agents-from" in m["training"]["command"], m["training"]
 assert json.load(open(f"{adopt}/run.json"))["agents_from"]["retrain_from"] == 3
 print("adopted agents 1 and 2 hand over as the run's; agent 3 retrained to the same bytes")
 PY
-# Agent 2 alone trained again, agents 1 and 3 adopted: agent 2's policies are
-# the run's own, and with agent 3 fixed they are judged by the landings agent
-# 3 makes from their hand-overs.
-"$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/only2" --budget-scale 0.003 \
-  --agents-from "$work/run/bundle" --retrain-from 2 --retrain-to 2 > "$work/only2.log" 2>&1 ||
-  { tail -30 "$work/only2.log"; exit 1; }
-for k in 1 3; do
-  cmp "$work/run/bundle/agent$k.onnx" "$work/only2/bundle/agent$k.onnx" ||
-    { echo "agent $k differs from the run's (--retrain-to 2)"; exit 1; }
-done
-python3 - "$work/run" "$work/only2" <<'PY'
+# Agent 2 alone, and agent 1 alone, trained again below adopted agents: each
+# flies the run's own two policies, and is judged by the landings the
+# adopted agents make from its hand-overs.
+retrain only2 2 2
+retrain only1 1 1
+python3 - "$work/run" "$work/only2" "$work/only1" <<'PY'
 import json, sys, collections
-run, only2 = sys.argv[1:]
+run, only2, only1 = sys.argv[1:]
 for k, adopted in ((1, True), (2, False), (3, True)):
     r = json.load(open(f"{only2}/agent{k}_report.json"))
     assert ("adopted" in r) == adopted, (k, list(r))
 a = json.load(open(f"{only2}/run.json"))["agents_from"]
 assert a["retrain_from"] == 2 and a["retrain_to"] == 2, a
-mine = json.load(open(f"{run}/agent2_report.json"))["selection"]
-sel = json.load(open(f"{only2}/agent2_report.json"))["selection"]
-assert sel["goal"] == "handed_over/landed", sel
-def in_band(o):  # the outcome of the band flight alone, before agent 3 flew on
+assert "adopted" not in json.load(open(f"{only1}/agent1_report.json"))
+def in_band(o):  # the outcome of the band flight alone, before the adopted agents flew on
     c = collections.Counter()
     for key, n in o.items():
         c[key.split("/")[0]] += n
     return dict(c)
-landed = {}
-for p in ("sac", "cloned"):
-    assert in_band(sel[p]) == mine[p], (p, sel[p], mine[p])
-    for key in sel[p]:
-        assert key.startswith("handed_over") == ("/" in key), key
-    landed[p] = sum(n for key, n in sel[p].items() if key.endswith("/landed"))
-assert sel["shipped"] == ("sac" if landed["sac"] >= landed["cloned"] else "cloned"), (sel, landed)
-print("agent 2 retrained alone flies as the run's; judged by agent 3's landings", landed,
-      "ships", sel["shipped"], "(the run's own choice:", mine["shipped"] + ")")
+for k, retrained in ((2, only2), (1, only1)):
+    mine = json.load(open(f"{run}/agent{k}_report.json"))["selection"]
+    sel = json.load(open(f"{retrained}/agent{k}_report.json"))["selection"]
+    assert sel["goal"] == "handed_over/landed", sel
+    landed = {}
+    for p in ("sac", "cloned"):
+        assert in_band(sel[p]) == mine[p], (k, p, sel[p], mine[p])
+        for key in sel[p]:
+            assert key.startswith("handed_over") == ("/" in key), key
+        landed[p] = sum(n for key, n in sel[p].items() if key.endswith("/landed"))
+    assert sel["shipped"] == ("sac" if landed["sac"] >= landed["cloned"] else "cloned"), (sel, landed)
+    print(f"agent {k} retrained alone flies as the run's; judged by landing", landed,
+          "ships", sel["shipped"], "(the run's own choice:", mine["shipped"] + ")")
 PY
 if python3 -c "import json,sys; a=json.load(open(sys.argv[1])); b=json.load(open(sys.argv[2])); sys.exit(a['selection']['shipped'] != b['selection']['shipped'])" \
   "$work/run/agent2_report.json" "$work/only2/agent2_report.json"; then
   cmp "$work/run/bundle/agent2.onnx" "$work/only2/bundle/agent2.onnx" ||
     { echo "agent 2 differs from the run's policy of the same name"; exit 1; }
 fi
-# Agent 1 alone, judged by the landings agents 2 and 3 make after it; agent 1
-# retrained with nothing adopted below it is refused.
-"$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/only1" --budget-scale 0.003 \
-  --agents-from "$work/run/bundle" --retrain-from 1 --retrain-to 1 > "$work/only1.log" 2>&1 ||
-  { tail -30 "$work/only1.log"; exit 1; }
-for k in 2 3; do
-  cmp "$work/run/bundle/agent$k.onnx" "$work/only1/bundle/agent$k.onnx" ||
-    { echo "agent $k differs from the run's (--retrain-from 1 --retrain-to 1)"; exit 1; }
-done
-python3 - "$work/run" "$work/only1" <<'PY'
-import json, sys
-run, only1 = sys.argv[1:]
-assert "adopted" not in json.load(open(f"{only1}/agent1_report.json"))
-sel = json.load(open(f"{only1}/agent1_report.json"))["selection"]
-mine = json.load(open(f"{run}/agent1_report.json"))["selection"]
-assert sel["goal"] == "handed_over/landed", sel
-for p in ("sac", "cloned"):  # the run's own two policies, flown on past the hand-over
-    band = {}
-    for key, n in sel[p].items():
-        band[key.split("/")[0]] = band.get(key.split("/")[0], 0) + n
-    assert band == mine[p], (p, sel[p], mine[p])
-print("agent 1 retrained alone, judged by the landings of agents 2 and 3")
-PY
+# Agent 1 retrained with nothing adopted below it is refused.
 if "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/all1" --budget-scale 0.003 \
   --agents-from "$work/run/bundle" --retrain-from 1 > "$work/all1.log" 2>&1; then
   echo "--retrain-from 1 without --retrain-to was accepted"; exit 1
@@ -138,9 +124,7 @@ grep -q -- "--retrain-from.*--retrain-to 1 or 2" "$work/all1.log" || { cat "$wor
 # Judged by the target in view instead, agent 2 trained again is the run's own.
 sed 's/^handover_judged_by = .*/handover_judged_by = "view"/' "$work/configs/tiny.toml" > "$work/configs/view.toml"
 grep -q '^handover_judged_by = "view"' "$work/configs/view.toml"
-"$jezero" train --scenario "$work/configs/view.toml" --out "$work/only2view" --budget-scale 0.003 \
-  --agents-from "$work/run/bundle" --retrain-from 2 --retrain-to 2 > "$work/only2view.log" 2>&1 ||
-  { tail -30 "$work/only2view.log"; exit 1; }
+retrain only2view 2 2 "$work/configs/view.toml"
 cmp "$work/run/bundle/agent2.onnx" "$work/only2view/bundle/agent2.onnx" ||
   { echo "agent 2 judged by view differs from the run's"; exit 1; }
 python3 -c "import json,sys; s=json.load(open(sys.argv[1]))['selection']; assert s['goal'] == 'handed_over', s" \
