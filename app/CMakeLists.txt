@@ -10,6 +10,7 @@ add_executable(jezero
   cmd_codegen.cpp
   cmd_train.cpp
   cmd_eval.cpp
+  cmd_ensemble.cpp
   cmd_wcet.cpp
   flight_inputs.cpp
   bench_infer.cpp

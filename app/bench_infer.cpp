@@ -162,6 +162,7 @@ void run_infer(const InferOptions& o) {
   }
   cv::setNumThreads(1);
   const nn::Bundle b = nn::read_bundle(o.bundle);
+  nn::require_single_networks(b, o.bundle, "jezero bench infer");
   const FlightInputs fi = flight_inputs(o.inputs, b, o.bundle);
   const fs::path out = fs::absolute(o.out);
   fs::path gen = o.generated;

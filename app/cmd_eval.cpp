@@ -10,13 +10,13 @@
 #include "app/commands.hpp"
 #include "common/input_error.hpp"
 #include "nn/bundle.hpp"
-#include "nn/export.hpp"
 #include "sim/landing_env.hpp"
 #include "sim/scenario.hpp"
 #include "sim/terrain.hpp"
 #include "trainer/arch_from_scenario.hpp"
 #include "trainer/bundle_scenario.hpp"
 #include "trainer/evaluate.hpp"
+#include "trainer/vision_policy.hpp"
 
 namespace jezero::app {
 
@@ -49,11 +49,11 @@ void register_eval(CLI::App& app) {
       throw InputError(o->bundle, "agents",
                        "expected 3 agents, got " + std::to_string(b.agents.size()));
     }
-    std::vector<nn::Actor<float>> actors;
-    for (const auto& a : b.agents) actors.push_back(nn::actor_from_graph(a.graph, b.arch, a.file));
+    const trainer::BandActors agents = trainer::band_actors(b);
     auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
     sim::LandingEnv env(sc, terrain);
-    const auto r = trainer::evaluate_agents(sc, env, actors, o->seed, o->episodes, o->out);
+    const auto r = trainer::evaluate_agents(sc, env, agents.actors, o->seed, o->episodes, o->out,
+                                            agents.ensembles);
     spdlog::info(
         "success rate {:.2f}% over {} episodes from seed {} (baseline {:.2f}%); touchdown "
         "error p95 {:.2f} m, speed p95 {:.2f} m/s; wrote {}/summary.json",

@@ -78,6 +78,13 @@ void run_inspect(const InspectOptions& o) {
                a.file, band(a.band.min_m), band(a.band.max_m), a.frame_gap_steps,
                a.frame_gap_steps == 1 ? "" : "s");
     print_graph(a.graph, a.file);
+    if (!a.ensemble.empty()) {
+      fmt::print("    flies the mean action of {} networks: {} and\n", a.networks(), a.file);
+      for (const nn::EnsembleMember& e : a.ensemble) {
+        fmt::print("    {}\n", e.file);
+        print_graph(e.graph, e.file);
+      }
+    }
     fmt::print("    DeepSHAP background ({}): {} samples of {} features{}\n", a.background_file,
                a.background.size(), a.background.features.rows(),
                a.background.summary ? ", weighted summary" : "");

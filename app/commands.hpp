@@ -14,6 +14,7 @@ void register_explain(CLI::App& app);
 void register_codegen(CLI::App& app);
 void register_train(CLI::App& app);
 void register_eval(CLI::App& app);
+void register_ensemble(CLI::App& app);
 void register_wcet(CLI::App& app);
 void register_train_detector(CLI::App& app);
 void register_experiment(CLI::App& app);

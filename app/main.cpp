@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   jezero::app::register_codegen(app);
   jezero::app::register_train(app);
   jezero::app::register_eval(app);
+  jezero::app::register_ensemble(app);
   jezero::app::register_wcet(app);
   jezero::app::register_train_detector(app);
   jezero::app::register_experiment(app);

@@ -201,6 +201,23 @@ std::size_t Bundle::detector_index(int index) const {
   return static_cast<std::size_t>(index - 1);
 }
 
+bool Bundle::has_ensemble() const {
+  for (const AgentModel& a : agents)
+    if (!a.ensemble.empty()) return true;
+  return false;
+}
+
+void require_single_networks(const Bundle& b, const fs::path& dir, const std::string& what) {
+  for (std::size_t i = 0; i < b.agents.size(); ++i) {
+    const AgentModel& a = b.agents[i];
+    if (a.ensemble.empty()) continue;
+    throw InputError((dir / kManifestFile).string(), "agents[" + std::to_string(i) + "].ensemble",
+                     "agent " + std::to_string(a.index) + " is an ensemble of " +
+                         std::to_string(a.networks()) + " networks; " + what +
+                         " takes one network per agent (jezero eval flies ensembles)");
+  }
+}
+
 std::string detector_name(std::size_t k, std::size_t count) {
   return count == 1 ? "detector" : "detector" + std::to_string(k + 1);
 }
@@ -238,6 +255,13 @@ void write_bundle(const fs::path& dir, Bundle& b) {
         throw std::invalid_argument("write_bundle: file name " + *n + " used twice");
     put(a.file, to_onnx_bytes(a.graph));
     put(a.background_file, background_json(a.background).dump());
+    json ensemble = json::array();
+    for (const EnsembleMember& e : a.ensemble) {
+      if (!names.insert(e.file).second)
+        throw std::invalid_argument("write_bundle: file name " + e.file + " used twice");
+      put(e.file, to_onnx_bytes(e.graph));
+      ensemble.push_back(e.file);
+    }
     agents.push_back({{"index", a.index},
                       {"file", a.file},
                       {"altitude_min_m", band_json(a.band.min_m)},
@@ -248,7 +272,8 @@ void write_bundle(const fs::path& dir, Bundle& b) {
                       {"shap_background",
                        {{"file", a.background_file},
                         {"samples", a.background.size()},
-                        {"summary", a.background.summary}}}});
+                        {"summary", a.background.summary}}},
+                      {"ensemble", ensemble}});
   }
   for (const DetectorModel& d : b.detectors) put(d.file, to_onnx_bytes(d.graph));
   b.format_version = kBundleFormatVersion;
@@ -374,6 +399,24 @@ Bundle read_bundle(const fs::path& dir) {
   };
 
   const std::int64_t px = b.arch.image_px, F = b.arch.features(), A = b.arch.actions;
+  // An agent's flight network (or a draw of it in its ensemble): frame pair
+  // in, features and actions out, an actor head DeepSHAP can read.
+  auto actor_graph = [&](const std::string& name, const std::string& field) {
+    const std::string f = (dir / name).string();
+    Graph g = from_onnx_bytes(load(name, field), f);
+    expect_io(g, f, true, kFrameT, {-1, 3, px, px});
+    expect_io(g, f, true, kFramePrev, {-1, 3, px, px});
+    expect_io(g, f, false, kFeatures, {-1, F});
+    expect_io(g, f, false, kActions, {-1, A});
+    Value<float> frame{{2, 3, px, px},
+                       std::vector<float>(static_cast<std::size_t>(2 * 3 * px * px), 0.5f)};
+    dry_run(g, f, {{kFrameT, frame}, {kFramePrev, frame}},
+            {{kFeatures, {2, F}}, {kActions, {2, A}}});
+    const Mlp<double> head = actor_head_from_graph(g, f);
+    if (head.in() != F || head.out() != A)
+      throw InputError(f, kActions, "actor head does not map F features to A actions");
+    return g;
+  };
   const json& agents = r.at(m, "agents", "");
   if (!agents.is_array() || agents.empty()) r.fail("agents", "expected a non-empty list");
   for (std::size_t i = 0; i < agents.size(); ++i) {
@@ -394,25 +437,28 @@ Bundle read_bundle(const fs::path& dir) {
         r.fail(p + "frame_gap_steps",
                "expected 1.." + std::to_string(kMaxFrameGapSteps) + " control periods");
     }
-    const std::string f = (dir / a.file).string();
-    a.graph = from_onnx_bytes(load(a.file, p + "file"), f);
-    expect_io(a.graph, f, true, kFrameT, {-1, 3, px, px});
-    expect_io(a.graph, f, true, kFramePrev, {-1, 3, px, px});
-    expect_io(a.graph, f, false, kFeatures, {-1, F});
-    expect_io(a.graph, f, false, kActions, {-1, A});
-    Value<float> frame{{2, 3, px, px},
-                       std::vector<float>(static_cast<std::size_t>(2 * 3 * px * px), 0.5f)};
-    dry_run(a.graph, f, {{kFrameT, frame}, {kFramePrev, frame}},
-            {{kFeatures, {2, F}}, {kActions, {2, A}}});
-    const Mlp<double> head = actor_head_from_graph(a.graph, f);
-    if (head.in() != F || head.out() != A)
-      throw InputError(f, kActions, "actor head does not map F features to A actions");
+    a.graph = actor_graph(a.file, p + "file");
     if (b.format_version >= 2) {
       const json& bg = r.at(agents[i], "shap_background", p);
       a.background_file = r.get<std::string>(bg, "file", p + "shap_background.", "a file name");
       a.background =
           background_from((dir / a.background_file).string(),
                           load(a.background_file, p + "shap_background.file"), static_cast<int>(F));
+    }
+    if (b.format_version >= 8) {
+      const json& ens = r.at(agents[i], "ensemble", p);
+      if (!ens.is_array()) r.fail(p + "ensemble", "expected a list of file names (empty: none)");
+      for (std::size_t j = 0; j < ens.size(); ++j) {
+        const std::string field = p + "ensemble[" + std::to_string(j) + "]";
+        if (!ens[j].is_string()) r.fail(field, "expected a file name");
+        EnsembleMember e;
+        e.file = ens[j].get<std::string>();
+        if (e.file == a.file) r.fail(field, "names the agent's own file " + a.file);
+        for (const EnsembleMember& other : a.ensemble)
+          if (other.file == e.file) r.fail(field, "names " + e.file + " twice");
+        e.graph = actor_graph(e.file, field);
+        a.ensemble.push_back(std::move(e));
+      }
     }
     b.agents.push_back(std::move(a));
   }

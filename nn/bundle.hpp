@@ -20,7 +20,7 @@
 
 namespace jezero::nn {
 
-inline constexpr int kBundleFormatVersion = 7;
+inline constexpr int kBundleFormatVersion = 8;
 // Largest frame gap an agent may have (sim::kMaxFrameGapSteps is the same).
 inline constexpr int kMaxFrameGapSteps = 50;
 // Oldest format read_bundle accepts (1: one background for all agents).
@@ -31,6 +31,12 @@ inline constexpr const char* kManifestFile = "manifest.json";
 struct AltitudeBand {
   double min_m = -std::numeric_limits<double>::infinity();  // m, inclusive; -inf = open
   double max_m = std::numeric_limits<double>::infinity();   // m, exclusive; +inf = open
+};
+
+// Another draw of an agent's flight network, flown beside it (format 8).
+struct EnsembleMember {
+  std::string file;  // relative to the bundle folder
+  Graph graph;
 };
 
 struct AgentModel {
@@ -46,6 +52,14 @@ struct AgentModel {
   // band (each agent's features mean different things).
   std::string background_file;  // relative to the bundle folder; "backgroundK.json"
   Background background;
+  // Draws of the same recipe flown beside `graph` (format 8; before, none):
+  // the band's action is the mean of all their actions. Their estimation
+  // errors are partly independent, so the mean lands more often than any
+  // one of them (docs/training.md, "Agent 2 as an ensemble of its draws").
+  // DeepSHAP and the detector watch `graph` alone: its features are the
+  // ones `background` holds.
+  std::vector<EnsembleMember> ensemble;
+  int networks() const { return 1 + static_cast<int>(ensemble.size()); }
 };
 
 // a in [-1, 1]^3 -> Fx = a0 * thrust_xy_max_n, Fy = a1 * thrust_xy_max_n,
@@ -100,6 +114,7 @@ struct Bundle {
   double detector_threshold(int index) const { return detector_of(index).threshold; }
   ActionScaling action_scaling;
   TrainingRecord training;
+  bool has_ensemble() const;
   std::string scenario_sha256;                     // of the scenario file used for training
   std::map<std::string, std::string> file_sha256;  // filled by write and read
 };
@@ -108,6 +123,11 @@ struct Bundle {
 void write_bundle(const std::filesystem::path& dir, Bundle& b);
 // Full validation; every failure is an InputError naming the file.
 Bundle read_bundle(const std::filesystem::path& dir);
+// For the commands that fly or compile one network per agent: an InputError
+// naming the manifest and the first agent with an ensemble, and saying that
+// `what` does not take one yet.
+void require_single_networks(const Bundle& b, const std::filesystem::path& dir,
+                             const std::string& what);
 
 // Detector k (0-based) of `count`: "detector" when one watches every agent,
 // else "detector1", "detector2", ...: the stem of its file, its graph name,

@@ -33,6 +33,10 @@ add_test(NAME train_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/train_smoke.sh $<TARGET_FILE:jezero> ${PROJECT_SOURCE_DIR})
 set_tests_properties(train_smoke PROPERTIES LABELS "unit;cli")
 
+add_test(NAME ensemble_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/ensemble_smoke.sh $<TARGET_FILE:jezero> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ensemble_smoke PROPERTIES LABELS "unit;cli")
+
 add_test(NAME attack_tables_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/attack_tables_smoke.sh $<TARGET_FILE:jezero> ${PROJECT_SOURCE_DIR})
 set_tests_properties(attack_tables_smoke PROPERTIES LABELS "unit;cli")

@@ -26,7 +26,8 @@ add_library(jezero_trainer
   shap_explainer.cpp
   state_encoding.cpp
   train_run.cpp
-  vision_policy.cpp)
+  vision_policy.cpp
+  ensemble.cpp)
 target_include_directories(jezero_trainer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jezero_trainer PUBLIC jezero_sim jezero_nn jezero_common nlohmann_json::nlohmann_json)
 jezero_warnings(jezero_trainer)

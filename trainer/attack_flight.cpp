@@ -13,6 +13,7 @@ namespace jezero::trainer {
 BundleAgents BundleAgents::load(const std::filesystem::path& dir, const sim::Scenario& sc) {
   BundleAgents a;
   a.bundle = nn::read_bundle(dir);
+  nn::require_single_networks(a.bundle, dir, "the attacked flights (experiment, train-detector)");
   check_frame_gaps(a.bundle, dir.string(), sc);
   for (const nn::AgentModel& m : a.bundle.agents) {
     a.actors.push_back(nn::actor_from_graph(m.graph, a.bundle.arch, m.file));

@@ -20,9 +20,10 @@ namespace jezero::trainer {
 EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
                                  const std::vector<nn::Actor<float>>& actors,
                                  std::uint64_t first_seed, int episodes,
-                                 const std::filesystem::path& out_dir) {
+                                 const std::filesystem::path& out_dir,
+                                 const std::vector<std::vector<nn::Actor<float>>>& ensembles) {
   EvaluationResult res;
-  VisionPolicy vision(actors, sc.camera.image_px);
+  VisionPolicy vision(actors, sc.camera.image_px, ensembles);
   std::vector<std::vector<std::vector<float>>> band_features(actors.size());  // per agent
   const sim::Policy agents = [&](const sim::LandingEnv& e) {
     const Eigen::Vector3d a = vision.act(e);

@@ -24,10 +24,12 @@ struct EvaluationResult {
 
 // Flies episodes first_seed .. first_seed + episodes - 1; writes summary.json,
 // fig9_agents.png, fig9_baseline.png and the step logs of the agents' first
-// 20 failed flights (failed/episode_SEED.csv) into out_dir.
+// 20 failed flights (failed/episode_SEED.csv) into out_dir. ensembles[k-1]
+// (empty, or one list per agent) fly beside actors[k-1] (VisionPolicy).
 EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
                                  const std::vector<nn::Actor<float>>& actors,
                                  std::uint64_t first_seed, int episodes,
-                                 const std::filesystem::path& out_dir);
+                                 const std::filesystem::path& out_dir,
+                                 const std::vector<std::vector<nn::Actor<float>>>& ensembles = {});
 
 }  // namespace jezero::trainer

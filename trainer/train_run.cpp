@@ -92,6 +92,7 @@ AdoptedAgents adopted_agents(const TrainOptions& opt, const sim::Scenario& sc,
                          " (--retrain-from) to 3, got " + std::to_string(opt.retrain_to));
   }
   const nn::Bundle b = nn::read_bundle(opt.agents_from);
+  nn::require_single_networks(b, opt.agents_from, "jezero train --agents-from");
   const fs::path manifest = opt.agents_from / "manifest.json";
   const nn::ArchSpec& a = b.arch;
   if (a.image_px != arch.image_px || a.conv_channels != arch.conv_channels ||

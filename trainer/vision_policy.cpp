@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "nn/export.hpp"
 #include "nn/frame_input.hpp"
 
 namespace jezero::trainer {
@@ -17,16 +18,40 @@ void FrameActor::run(nn::Actor<float>& actor, const std::uint8_t* current,
   actor.act(frame_t_.data(), frame_prev_.data(), features_.data(), action_);
 }
 
-VisionPolicy::VisionPolicy(std::vector<nn::Actor<float>> actors, int px)
-    : actors_(std::move(actors)), run_(px) {
+BandActors band_actors(const nn::Bundle& b) {
+  BandActors out;
+  for (const nn::AgentModel& a : b.agents) {
+    out.actors.push_back(nn::actor_from_graph(a.graph, b.arch, a.file));
+    auto& members = out.ensembles.emplace_back();
+    for (const nn::EnsembleMember& e : a.ensemble)
+      members.push_back(nn::actor_from_graph(e.graph, b.arch, e.file));
+  }
+  return out;
+}
+
+VisionPolicy::VisionPolicy(std::vector<nn::Actor<float>> actors, int px,
+                           std::vector<std::vector<nn::Actor<float>>> ensembles)
+    : actors_(std::move(actors)), ensembles_(std::move(ensembles)), run_(px), member_(px) {
   if (actors_.empty()) throw std::invalid_argument("VisionPolicy: no actors");
+  if (!ensembles_.empty() && ensembles_.size() != actors_.size())
+    throw std::invalid_argument("VisionPolicy: ensembles must be empty or one list per agent");
 }
 
 Eigen::Vector3d VisionPolicy::act(const sim::LandingEnv& env) {
   const sim::Observation& o = env.observation();
-  run_.run(actor(env.agent()), o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
+  const std::uint8_t* current = o.current.ptr<std::uint8_t>();
+  const std::uint8_t* previous = o.previous.ptr<std::uint8_t>();
+  run_.run(actor(env.agent()), current, previous);
   const float* a = run_.action();
-  return {a[0], a[1], a[2]};
+  Eigen::Vector3d sum(a[0], a[1], a[2]);
+  if (ensembles_.empty()) return sum;
+  auto& members = ensembles_.at(static_cast<std::size_t>(env.agent() - 1));
+  for (nn::Actor<float>& m : members) {
+    member_.run(m, current, previous);
+    const float* b = member_.action();
+    sum += Eigen::Vector3d(b[0], b[1], b[2]);
+  }
+  return sum / static_cast<double>(1 + members.size());
 }
 
 }  // namespace jezero::trainer

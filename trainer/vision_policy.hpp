@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "nn/bundle.hpp"
 #include "nn/networks.hpp"
 #include "sim/landing_env.hpp"
 
@@ -28,18 +29,33 @@ class FrameActor {
   float action_[3] = {};
 };
 
+// The actors of a bundle's agents: actors[k - 1] is agent k's network,
+// ensembles[k - 1] the other draws flown beside it (nn::AgentModel::ensemble;
+// empty, or one list per agent).
+struct BandActors {
+  std::vector<nn::Actor<float>> actors;
+  std::vector<std::vector<nn::Actor<float>>> ensembles;
+};
+BandActors band_actors(const nn::Bundle& b);
+
 class VisionPolicy {
  public:
-  // actors[k - 1] flies agent k's band.
-  VisionPolicy(std::vector<nn::Actor<float>> actors, int px);
+  // actors[k - 1] flies agent k's band; with ensembles[k - 1] not empty, the
+  // band's action is the mean of its actor's and theirs.
+  VisionPolicy(std::vector<nn::Actor<float>> actors, int px,
+               std::vector<std::vector<nn::Actor<float>>> ensembles = {});
+  VisionPolicy(BandActors agents, int px)
+      : VisionPolicy(std::move(agents.actors), px, std::move(agents.ensembles)) {}
   Eigen::Vector3d act(const sim::LandingEnv& env);
-  // The features of the last act() (what DeepSHAP explains).
+  // The features of the last act() (what DeepSHAP explains): those of the
+  // band's actor, also in an ensemble.
   const std::vector<float>& last_features() const { return run_.features(); }
   nn::Actor<float>& actor(int agent) { return actors_.at(static_cast<std::size_t>(agent - 1)); }
 
  private:
   std::vector<nn::Actor<float>> actors_;
-  FrameActor run_;
+  std::vector<std::vector<nn::Actor<float>>> ensembles_;
+  FrameActor run_, member_;
 };
 
 }  // namespace jezero::trainer

@@ -45,6 +45,8 @@ class BundleTest : public ::testing::Test {
   // hold one threshold for every detector.
   static json with_format(json m, int version) {
     m["format_version"] = version;
+    if (version < 8)
+      for (json& a : m["agents"]) a.erase("ensemble");
     if (version < 7) m["detector"].erase("reads");
     if (version < 6) m["detector"].erase("alarm_average_weight");
     if (version < 5) {
@@ -93,7 +95,8 @@ TEST_F(BundleTest, RoundTrip) {
   EXPECT_EQ(b.action_scaling.thrust_z_max_n, 13258.0);
   EXPECT_EQ(b.training.seed, 5u);
   EXPECT_EQ(b.file_sha256, bundle_.file_sha256);
-  EXPECT_EQ(b.format_version, 7);
+  EXPECT_EQ(b.format_version, 8);
+  EXPECT_FALSE(b.has_ensemble());
   EXPECT_FALSE(b.detector_reads_change);
   EXPECT_EQ(b.alarm_average_weight, 1.0);
   ASSERT_EQ(b.detectors.size(), 1u);
@@ -114,6 +117,78 @@ TEST_F(BundleTest, RoundTrip) {
     for (const auto& [name, t] : bundle_.agents[k].graph.initializers)
       EXPECT_EQ(b.agents[k].graph.initializers.at(name).data, t.data) << name;
   EXPECT_EQ(b.file_sha256.at("agent1.onnx"), sha256_file_hex(dir_ / "agent1.onnx"));
+}
+
+// An agent's ensemble: the other draws' graphs come back as written, each
+// hashed; the agent's own network, background and detector are unchanged.
+TEST_F(BundleTest, EnsembleRoundTrips) {
+  Bundle other = make_random_bundle(test::tiny_arch(), 6, 3, 8, {7, 1});
+  Bundle two = make_random_bundle(test::tiny_arch(), 7, 3, 8, {7, 1});
+  Bundle b = bundle_;
+  b.agents[1].ensemble = {{"agent2_draw2.onnx", other.agents[1].graph},
+                          {"agent2_draw3.onnx", two.agents[1].graph}};
+  fs::remove_all(dir_);
+  write_bundle(dir_, b);
+  const Bundle back = read_bundle(dir_);
+  EXPECT_TRUE(back.has_ensemble());
+  EXPECT_EQ(back.agents[0].networks(), 1);
+  ASSERT_EQ(back.agents[1].networks(), 3);
+  EXPECT_EQ(back.agents[1].ensemble[1].file, "agent2_draw3.onnx");
+  for (const auto& [name, t] : two.agents[1].graph.initializers)
+    EXPECT_EQ(back.agents[1].ensemble[1].graph.initializers.at(name).data, t.data) << name;
+  EXPECT_EQ(back.file_sha256.size(), 9u);  // 7 + the two draws
+  EXPECT_EQ(back.file_sha256.at("agent2.onnx"), bundle_.file_sha256.at("agent2.onnx"));
+  EXPECT_EQ(manifest()["agents"][1]["ensemble"],
+            json::array({"agent2_draw2.onnx", "agent2_draw3.onnx"}));
+  EXPECT_EQ(manifest()["agents"][2]["ensemble"], json::array());
+}
+
+TEST_F(BundleTest, EnsembleFaultsAreNamed) {
+  Bundle b = bundle_;
+  b.agents[1].ensemble = {{"agent2_draw2.onnx", bundle_.agents[0].graph}};
+  fs::remove_all(dir_);
+  write_bundle(dir_, b);
+  json m = manifest();
+  m["agents"][1]["ensemble"] = json::array({"agent2.onnx"});
+  set_manifest(m);
+  EXPECT_NE(error().find("agents[1].ensemble[0]"), std::string::npos) << error();
+  EXPECT_NE(error().find("the agent's own file"), std::string::npos) << error();
+  m["agents"][1]["ensemble"] = json::array({"agent2_draw2.onnx", "agent2_draw2.onnx"});
+  set_manifest(m);
+  EXPECT_NE(error().find("twice"), std::string::npos) << error();
+  m["agents"][1]["ensemble"] = "agent2_draw2.onnx";
+  set_manifest(m);
+  EXPECT_NE(error().find("expected a list of file names"), std::string::npos) << error();
+  m["agents"][1].erase("ensemble");
+  set_manifest(m);
+  EXPECT_NE(error().find("agents[1].ensemble"), std::string::npos) << error();
+  // A draw with the wrong shape is refused like an agent's own network.
+  m["agents"][1]["ensemble"] = json::array({"detector.onnx"});
+  set_manifest(m);
+  EXPECT_NE(error().find("detector.onnx"), std::string::npos) << error();
+  // Format 7 has no ensembles: the field is not read, so the draw's file
+  // is one the manifest hashes for nothing.
+  m["agents"][1]["ensemble"] = json::array({"agent2_draw2.onnx"});
+  set_manifest(with_format(m, 7));
+  EXPECT_NE(error().find("agent2_draw2.onnx is hashed but not used"), std::string::npos) << error();
+  m["files"].erase("agent2_draw2.onnx");
+  set_manifest(with_format(m, 7));
+  EXPECT_FALSE(read_bundle(dir_).has_ensemble());
+}
+
+TEST_F(BundleTest, SingleNetworkCommandsNameTheEnsemble) {
+  Bundle b = bundle_;
+  EXPECT_NO_THROW(require_single_networks(b, dir_, "jezero codegen"));
+  b.agents[2].ensemble = {{"agent3_draw2.onnx", bundle_.agents[0].graph}};
+  try {
+    require_single_networks(b, dir_, "the code generator");
+    FAIL() << "an ensemble passed";
+  } catch (const InputError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("manifest.json"), std::string::npos) << w;
+    EXPECT_NE(w.find("agents[2].ensemble"), std::string::npos) << w;
+    EXPECT_NE(w.find("ensemble of 2 networks; the code generator"), std::string::npos) << w;
+  }
 }
 
 TEST_F(BundleTest, FormatThreeReadsItsOneDetector) {
