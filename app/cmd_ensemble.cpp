@@ -56,6 +56,10 @@ void register_ensemble(CLI::App& app) {
     for (const std::string& a : o->add) draws.push_back(trainer::parse_ensemble_draw(a, "--add"));
     nn::Bundle b = trainer::assemble_ensemble(o->base, draws);
     const sim::Scenario sc = sim::load_scenario(o->scenario);
+    if (!b.scenario_sha256.empty() && b.scenario_sha256 != sc.sha256) {
+      spdlog::warn("{} was trained on scenario sha256 {}, flying it on {} ({})", o->base,
+                   b.scenario_sha256.substr(0, 12), o->scenario, sc.sha256.substr(0, 12));
+    }
     trainer::check_frame_gaps(b, o->base, sc);
     auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
     sim::LandingEnv env(sc, terrain);
