@@ -13,6 +13,8 @@
 #include "app/commands.hpp"
 #include "nn/bundle.hpp"
 #include "nn/graph_stats.hpp"
+#include "sim/scenario.hpp"
+#include "trainer/arch_from_scenario.hpp"
 
 namespace jezero::app {
 namespace {
@@ -24,6 +26,7 @@ struct InspectOptions {
   bool per_agent_detectors = false;
   bool detectors_read_change = false;
   std::vector<int> frame_gap_steps;
+  std::string widths_of;  // a scenario whose [networks] the random bundle takes
 };
 
 std::string dims(const std::vector<std::int64_t>& s) {
@@ -48,10 +51,17 @@ void print_graph(const nn::Graph& g, const std::string& file) {
   fmt::print("\n    parameters {}, MACs per sample {}\n", s.params, s.macs);
 }
 
-void run_inspect(const InspectOptions& o) {
+void run_inspect(InspectOptions o) {
   if (o.create_seed >= 0) {
     nn::ArchSpec arch;
-    if (o.tiny) {
+    if (!o.widths_of.empty()) {
+      const sim::Scenario sc = sim::load_scenario(o.widths_of);
+      arch = trainer::arch_from_scenario(sc);
+      // The scenario's frame gaps too, unless given: a draw jezero train could have made.
+      if (o.frame_gap_steps.empty())
+        o.frame_gap_steps.assign(sc.episode.frame_gap_steps.begin(),
+                                 sc.episode.frame_gap_steps.end());
+    } else if (o.tiny) {
       arch.conv_channels = {2, 2, 2};
       arch.extractor_dense = {8, 8, 16};
       arch.actor_hidden = {8, 8, 8};
@@ -115,6 +125,8 @@ void register_inspect(CLI::App& app) {
       "--create-random", o->create_seed,
       "first write a bundle of randomly initialised networks (default widths) with this seed");
   cmd->add_flag("--tiny", o->tiny, "with --create-random: tiny widths (test fixtures)");
+  cmd->add_option("--widths-of", o->widths_of,
+                  "with --create-random: the networks and frame gaps of this scenario TOML file");
   cmd->add_flag("--per-agent-detectors", o->per_agent_detectors,
                 "with --create-random: one detector per agent (detectorK.onnx)");
   cmd->add_flag("--detectors-read-change", o->detectors_read_change,

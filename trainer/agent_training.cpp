@@ -253,15 +253,17 @@ std::string fly_on(sim::LandingEnv& env, int k, VisionPolicy& agents) {
 // states; the states where it enters band k + 1 go to `handed`. With
 // `scored` null (the DAgger iterates' validation), only the outcomes count.
 // When `judge` flies on, a hand-over's outcome is "handed_over/<how the
-// later agents ended it>".
+// later agents ended it>". With `beside` (an adopted ensemble's other draws),
+// the band flies the mean of their actions and the actor's.
 std::map<std::string, int> band_flights(sim::LandingEnv& env, const Judge& judge,
                                         nn::Actor<float>& actor, int n,
                                         const std::function<void(int)>& reset,
                                         std::vector<HandOver>& handed, const std::string& what,
-                                        const StepFigures* scored) {
+                                        const StepFigures* scored,
+                                        std::vector<nn::Actor<float>>* beside = nullptr) {
   const int k = judge.k;
   std::map<std::string, int> outcomes;
-  FrameActor run(env.scenario().camera.image_px);
+  FrameActor run(env.scenario().camera.image_px), member(env.scenario().camera.image_px);
   nn::Mat<float> features, estimate;
   // Past a hand-over: `actor` in its band, the later agents below it. The
   // bands above k never fly on (leaving band k upwards ends the flight), so
@@ -280,7 +282,14 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, const Judge& judge
     while (outcome.empty()) {
       const sim::Observation& o = env.observation();
       run.run(actor, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
-      const Eigen::Vector3d a(run.action()[0], run.action()[1], run.action()[2]);
+      Eigen::Vector3d a(run.action()[0], run.action()[1], run.action()[2]);
+      if (beside != nullptr && !beside->empty()) {
+        for (nn::Actor<float>& m : *beside) {
+          member.run(m, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
+          a += Eigen::Vector3d(member.action()[0], member.action()[1], member.action()[2]);
+        }
+        a /= static_cast<double>(1 + beside->size());
+      }
       if (scored != nullptr) {
         features.resize(scored->head.W.cols(), 1);
         std::copy(run.features().begin(), run.features().end(), features.data());
@@ -470,7 +479,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   const sim::TrainParams& tp = sc.train;
   const RunLayout& L = ctx.layout;
   const fs::path report_path = L.root / ("agent" + std::to_string(k) + "_report.json");
-  AgentResult res{nn::Actor<float>(ctx.arch), {}, {}, {}};
+  AgentResult res{nn::Actor<float>(ctx.arch), {}, {}, {}, {}};
   nn::Actor<float>& actor = res.actor;
   const Judge judge{k, later.empty() ? nullptr : &later};
   nn::Rng rng(tp.seed * 1000003ULL + static_cast<std::uint64_t>(k));
@@ -758,9 +767,10 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
 
 AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
                         const nn::Actor<float>& actor, const std::vector<HandOver>& start_states,
-                        const nlohmann::json& source) {
+                        const nlohmann::json& source,
+                        const std::vector<nn::Actor<float>>& ensemble) {
   const RunLayout& L = ctx.layout;
-  AgentResult res{actor, {}, {}, {}};
+  AgentResult res{actor, {}, {}, {}, ensemble};
   const int n = selection_episodes(ctx);
   std::vector<HandOver> handed;
   const Judge judge{k};
@@ -770,7 +780,7 @@ AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
         reset_to_start(env, ctx.scenario.train, k, start_states, kSelectionStream,
                        static_cast<std::uint64_t>(e), static_cast<std::size_t>(e));
       },
-      handed, "adopted", nullptr);
+      handed, "adopted", nullptr, &res.ensemble);
   res.report["adopted"] = source;
   res.report["selection"] = {
       {"episodes", n}, {"goal", judge.goal()}, {"adopted", outcomes}, {"shipped", "adopted"}};

@@ -32,6 +32,9 @@ struct AgentResult {
   nlohmann::json report;                    // estimator and SAC figures
   std::vector<HandOver> next_start_states;  // for agent k + 1 (empty for agent 3)
   LearningCurve curve;                      // one row per SAC episode
+  // Other draws flown beside `actor` (an adopted ensemble: nn::AgentModel::
+  // ensemble); empty for an agent trained here.
+  std::vector<nn::Actor<float>> ensemble;
 };
 
 // Trains agent k (1..3) from its band's demonstrations and start states.
@@ -47,10 +50,12 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
 // it: flies it from the start states its selection would fly, reports the
 // outcomes (`selection.adopted`) and `source`, and checkpoints it as trained,
 // its hand-overs as agent k + 1's start states. A resume then loads it as
-// any trained agent.
+// any trained agent. With `ensemble`, the adopted agent flies the mean
+// action of `actor` and those draws, as the bundle it came from flies it.
 AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
                         const nn::Actor<float>& actor, const std::vector<HandOver>& start_states,
-                        const nlohmann::json& source);
+                        const nlohmann::json& source,
+                        const std::vector<nn::Actor<float>>& ensemble = {});
 
 void save_handovers(const std::filesystem::path& path, const std::vector<HandOver>& h);
 std::vector<HandOver> load_handovers(const std::filesystem::path& path);

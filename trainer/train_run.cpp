@@ -55,8 +55,9 @@ nlohmann::json agents_from_json(const TrainOptions& opt) {
 // The actors of opt.agents_from outside retrain_from .. retrain_to, refused
 // (InputError) when they do not fit the scenario's networks or frame gaps.
 struct AdoptedAgents {
-  std::vector<std::optional<nn::Actor<float>>> actors;  // actors[k - 1] = agent k, if adopted
-  std::vector<nlohmann::json> sources;                  // what adopt_agent reports
+  std::vector<std::optional<nn::Actor<float>>> actors;   // actors[k - 1] = agent k, if adopted
+  std::vector<std::vector<nn::Actor<float>>> ensembles;  // the draws flown beside actors[k - 1]
+  std::vector<nlohmann::json> sources;                   // what adopt_agent reports
   bool adopts(int k) const {
     return static_cast<std::size_t>(k - 1) < actors.size() &&
            actors[static_cast<std::size_t>(k - 1)].has_value();
@@ -92,7 +93,6 @@ AdoptedAgents adopted_agents(const TrainOptions& opt, const sim::Scenario& sc,
                          " (--retrain-from) to 3, got " + std::to_string(opt.retrain_to));
   }
   const nn::Bundle b = nn::read_bundle(opt.agents_from);
-  nn::require_single_networks(b, opt.agents_from, "jezero train --agents-from");
   const fs::path manifest = opt.agents_from / "manifest.json";
   const nn::ArchSpec& a = b.arch;
   if (a.image_px != arch.image_px || a.conv_channels != arch.conv_channels ||
@@ -109,13 +109,30 @@ AdoptedAgents adopted_agents(const TrainOptions& opt, const sim::Scenario& sc,
                      "expected at least " + std::to_string(last_adopted) + " agents");
   }
   out.actors.resize(3);
+  out.ensembles.resize(3);
   out.sources.resize(3);
   for (int k = 1; k <= last_adopted; ++k) {
     if (k >= opt.retrain_from && k <= opt.retrain_to) continue;
     const auto i = static_cast<std::size_t>(k - 1);
     const nn::AgentModel& m = b.agents[i];
+    // An ensemble above the retrained agents hands over as it flies; below
+    // them it would judge them, which flies one network per agent.
+    if (!m.ensemble.empty() && k > opt.retrain_to)
+      throw InputError(manifest.string(), "agents[" + std::to_string(i) + "].ensemble",
+                       "agent " + std::to_string(k) + " is an ensemble of " +
+                           std::to_string(m.networks()) +
+                           " networks: jezero train adopts ensembles above the retrained agents "
+                           "only (--retrain-to " +
+                           std::to_string(k) + " or more)");
     out.actors[i] = nn::actor_from_graph(m.graph, arch, (opt.agents_from / m.file).string());
+    nlohmann::json files = nlohmann::json::array();
+    for (const nn::EnsembleMember& e : m.ensemble) {
+      out.ensembles[i].push_back(
+          nn::actor_from_graph(e.graph, arch, (opt.agents_from / e.file).string()));
+      files.push_back(e.file);
+    }
     out.sources[i] = {{"bundle", opt.agents_from.string()}, {"file", m.file}};
+    if (!files.empty()) out.sources[i]["ensemble"] = files;
   }
   return out;
 }
@@ -194,6 +211,7 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
 
   AgentTrainingContext ctx{sc, sac, arch, L, opt.budget_scale, earlier_s};
   std::vector<nn::Actor<float>> actors;
+  std::vector<std::vector<nn::Actor<float>>> ensembles;
   std::vector<LearningCurve> curves;
   nlohmann::json reports;
   std::vector<HandOver> starts;
@@ -209,12 +227,16 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
     // "view" judges agent k by its band even above adopted agents.
     const bool by_landing = sc.train.handover_judged_by == "landing";
     AgentResult r = adopted.adopts(k) && !fs::exists(L.actor_done(k))
-                        ? adopt_agent(ctx, env, k, *adopted.actors[i], starts, adopted.sources[i])
+                        ? adopt_agent(ctx, env, k, *adopted.actors[i], starts, adopted.sources[i],
+                                      adopted.ensembles[i])
                         : train_agent(ctx, env, k, demos[i], starts,
                                       by_landing ? adopted.after(k) : AdoptedAgents::Actors{});
+    // A resumed run loads an adopted agent as trained: its draws come from the bundle again.
+    if (adopted.adopts(k)) r.ensemble = adopted.ensembles[i];
     reports["agent" + std::to_string(k)] = r.report;
     starts = std::move(r.next_start_states);
     actors.push_back(std::move(r.actor));
+    ensembles.push_back(std::move(r.ensemble));
     curves.push_back(std::move(r.curve));
     write_run("agent" + std::to_string(k));
   }
@@ -223,7 +245,8 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
   // Evaluation: all three with switching by altitude, seeds never trained on.
   const int n_eval =
       std::max(1, static_cast<int>(sc.train.eval_episodes * std::min(1.0, opt.budget_scale * 10)));
-  EvaluationResult ev = evaluate_agents(sc, env, actors, opt.eval_seed, n_eval, L.eval());
+  EvaluationResult ev =
+      evaluate_agents(sc, env, actors, opt.eval_seed, n_eval, L.eval(), ensembles);
 
   // The bundle.
   nn::Bundle b;
@@ -237,6 +260,11 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
     a.file = "agent" + std::to_string(k) + ".onnx";
     a.graph =
         nn::agent_graph(actors[static_cast<std::size_t>(k - 1)], arch, "agent" + std::to_string(k));
+    for (const nn::Actor<float>& m : ensembles[static_cast<std::size_t>(k - 1)]) {
+      const std::string name =
+          "agent" + std::to_string(k) + "_draw" + std::to_string(a.networks() + 1);
+      a.ensemble.push_back({name + ".onnx", nn::agent_graph(m, arch, name)});
+    }
     a.background =
         nn::uniform_background(ev.background_features.at(static_cast<std::size_t>(k - 1)));
     b.agents.push_back(std::move(a));

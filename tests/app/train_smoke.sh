@@ -140,4 +140,36 @@ if "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/adopt" --bu
   echo "resume without --agents-from was accepted"; exit 1
 fi
 grep -q -- "--agents-from" "$work/resume.log" || { cat "$work/resume.log"; exit 1; }
+# An adopted ensemble: agent 2 flown as the mean of the run's network and
+# a random draw's hands agent 3 other states than the run's agent 2 alone,
+# and the new bundle keeps the ensemble. Below the retrained agents an
+# ensemble would judge them: refused by its field.
+"$jezero" inspect "$work/rand" --create-random 9 --widths-of "$work/configs/tiny.toml" > "$work/rand.log" 2>&1 ||
+  { tail -30 "$work/rand.log"; exit 1; }
+for k in 2 3; do
+  "$jezero" ensemble "$work/run/bundle" --add "$k:$work/rand" --out "$work/ens$k" \
+    --scenario "$work/configs/tiny.toml" --episodes 2 > "$work/ens$k.log" 2>&1 ||
+    { tail -30 "$work/ens$k.log"; exit 1; }
+done
+"$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/below_ens" --budget-scale 0.003 \
+  --agents-from "$work/ens2" --retrain-from 3 > "$work/below_ens.log" 2>&1 ||
+  { tail -30 "$work/below_ens.log"; exit 1; }
+cmp "$work/run/bundle/agent2.onnx" "$work/below_ens/bundle/agent2.onnx"
+if cmp -s "$work/adopt/bundle/agent3.onnx" "$work/below_ens/bundle/agent3.onnx"; then
+  echo "agent 3 trained below the ensemble is the one trained below agent 2 alone"; exit 1
+fi
+python3 - "$work/below_ens" <<'PY'
+import json, sys
+d = sys.argv[1]
+m = json.load(open(f"{d}/bundle/manifest.json"))
+assert [a["ensemble"] for a in m["agents"]] == [[], ["agent2_draw2.onnx"], []], m["agents"]
+r = json.load(open(f"{d}/agent2_report.json"))
+assert r["adopted"]["ensemble"] == ["agent2_draw2.onnx"], r["adopted"]
+print("agent 3 trained below an adopted ensemble; the bundle keeps it")
+PY
+if "$jezero" train --scenario "$work/configs/tiny.toml" --out "$work/above_ens" --budget-scale 0.003 \
+  --agents-from "$work/ens3" --retrain-from 2 --retrain-to 2 > "$work/above_ens.log" 2>&1; then
+  echo "an ensemble below the retrained agent was adopted"; exit 1
+fi
+grep -q "agents\[2\].ensemble" "$work/above_ens.log" || { cat "$work/above_ens.log"; exit 1; }
 echo "train smoke test passed"
