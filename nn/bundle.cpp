@@ -213,8 +213,9 @@ void require_single_networks(const Bundle& b, const fs::path& dir, const std::st
     if (a.ensemble.empty()) continue;
     throw InputError((dir / kManifestFile).string(), "agents[" + std::to_string(i) + "].ensemble",
                      "agent " + std::to_string(a.index) + " is an ensemble of " +
-                         std::to_string(a.networks()) + " networks; " + what +
-                         " takes one network per agent (jezero eval flies ensembles)");
+                         std::to_string(a.networks()) +
+                         " networks, and ensembles are not built into " + what +
+                         " yet (jezero eval and train fly them)");
   }
 }
 

@@ -187,7 +187,9 @@ TEST_F(BundleTest, SingleNetworkCommandsNameTheEnsemble) {
     const std::string w = e.what();
     EXPECT_NE(w.find("manifest.json"), std::string::npos) << w;
     EXPECT_NE(w.find("agents[2].ensemble"), std::string::npos) << w;
-    EXPECT_NE(w.find("ensemble of 2 networks; the code generator"), std::string::npos) << w;
+    EXPECT_NE(w.find("ensemble of 2 networks, and ensembles are not built into the code generator"),
+              std::string::npos)
+        << w;
   }
 }
 
