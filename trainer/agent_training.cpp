@@ -264,6 +264,7 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, const Judge& judge
   const int k = judge.k;
   std::map<std::string, int> outcomes;
   FrameActor run(env.scenario().camera.image_px), member(env.scenario().camera.image_px);
+  std::vector<nn::Actor<float>> no_draws;
   nn::Mat<float> features, estimate;
   // Past a hand-over: `actor` in its band, the later agents below it. The
   // bands above k never fly on (leaving band k upwards ends the flight), so
@@ -281,15 +282,9 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, const Judge& judge
     std::string outcome;
     while (outcome.empty()) {
       const sim::Observation& o = env.observation();
-      run.run(actor, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
-      Eigen::Vector3d a(run.action()[0], run.action()[1], run.action()[2]);
-      if (beside != nullptr && !beside->empty()) {
-        for (nn::Actor<float>& m : *beside) {
-          member.run(m, o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
-          a += Eigen::Vector3d(member.action()[0], member.action()[1], member.action()[2]);
-        }
-        a /= static_cast<double>(1 + beside->size());
-      }
+      const Eigen::Vector3d a =
+          mean_action(run, member, actor, beside != nullptr ? *beside : no_draws,
+                      o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
       if (scored != nullptr) {
         features.resize(scored->head.W.cols(), 1);
         std::copy(run.features().begin(), run.features().end(), features.data());

@@ -37,21 +37,27 @@ VisionPolicy::VisionPolicy(std::vector<nn::Actor<float>> actors, int px,
     throw std::invalid_argument("VisionPolicy: ensembles must be empty or one list per agent");
 }
 
-Eigen::Vector3d VisionPolicy::act(const sim::LandingEnv& env) {
-  const sim::Observation& o = env.observation();
-  const std::uint8_t* current = o.current.ptr<std::uint8_t>();
-  const std::uint8_t* previous = o.previous.ptr<std::uint8_t>();
-  run_.run(actor(env.agent()), current, previous);
-  const float* a = run_.action();
+Eigen::Vector3d mean_action(FrameActor& run, FrameActor& member, nn::Actor<float>& actor,
+                            std::vector<nn::Actor<float>>& draws, const std::uint8_t* current,
+                            const std::uint8_t* previous) {
+  run.run(actor, current, previous);
+  const float* a = run.action();
   Eigen::Vector3d sum(a[0], a[1], a[2]);
-  if (ensembles_.empty()) return sum;
-  auto& members = ensembles_.at(static_cast<std::size_t>(env.agent() - 1));
-  for (nn::Actor<float>& m : members) {
-    member_.run(m, current, previous);
-    const float* b = member_.action();
+  if (draws.empty()) return sum;
+  for (nn::Actor<float>& d : draws) {
+    member.run(d, current, previous);
+    const float* b = member.action();
     sum += Eigen::Vector3d(b[0], b[1], b[2]);
   }
-  return sum / static_cast<double>(1 + members.size());
+  return sum / static_cast<double>(1 + draws.size());
+}
+
+Eigen::Vector3d VisionPolicy::act(const sim::LandingEnv& env) {
+  const sim::Observation& o = env.observation();
+  auto& draws =
+      ensembles_.empty() ? no_draws_ : ensembles_.at(static_cast<std::size_t>(env.agent() - 1));
+  return mean_action(run_, member_, actor(env.agent()), draws, o.current.ptr<std::uint8_t>(),
+                     o.previous.ptr<std::uint8_t>());
 }
 
 }  // namespace jezero::trainer

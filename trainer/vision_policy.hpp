@@ -29,6 +29,14 @@ class FrameActor {
   float action_[3] = {};
 };
 
+// The mean action of `actor` and the draws flown beside it (an ensemble,
+// nn::AgentModel::ensemble; none: the actor's own action) on one frame pair.
+// `run` is left with the actor's features, what DeepSHAP explains; `member`
+// is scratch for the draws.
+Eigen::Vector3d mean_action(FrameActor& run, FrameActor& member, nn::Actor<float>& actor,
+                            std::vector<nn::Actor<float>>& draws, const std::uint8_t* current,
+                            const std::uint8_t* previous);
+
 // The actors of a bundle's agents: actors[k - 1] is agent k's network,
 // ensembles[k - 1] the other draws flown beside it (nn::AgentModel::ensemble;
 // empty, or one list per agent).
@@ -55,6 +63,7 @@ class VisionPolicy {
  private:
   std::vector<nn::Actor<float>> actors_;
   std::vector<std::vector<nn::Actor<float>>> ensembles_;
+  std::vector<nn::Actor<float>> no_draws_;
   FrameActor run_, member_;
 };
 
