@@ -13,13 +13,9 @@
 
 #include "app/commands.hpp"
 #include "common/input_error.hpp"
-#include "sim/landing_env.hpp"
 #include "sim/scenario.hpp"
-#include "sim/terrain.hpp"
-#include "trainer/bundle_scenario.hpp"
 #include "trainer/ensemble.hpp"
 #include "trainer/evaluate.hpp"
-#include "trainer/vision_policy.hpp"
 
 namespace jezero::app {
 
@@ -56,18 +52,9 @@ void register_ensemble(CLI::App& app) {
     for (const std::string& a : o->add) draws.push_back(trainer::parse_ensemble_draw(a, "--add"));
     nn::Bundle b = trainer::assemble_ensemble(o->base, draws);
     const sim::Scenario sc = sim::load_scenario(o->scenario);
-    if (!b.scenario_sha256.empty() && b.scenario_sha256 != sc.sha256) {
-      spdlog::warn("{} was trained on scenario sha256 {}, flying it on {} ({})", o->base,
-                   b.scenario_sha256.substr(0, 12), o->scenario, sc.sha256.substr(0, 12));
-    }
-    trainer::check_frame_gaps(b, o->base, sc);
-    auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
-    sim::LandingEnv env(sc, terrain);
-    const trainer::BandActors agents = trainer::band_actors(b);
     const fs::path eval_out =
         o->eval_out.empty() ? fs::path(o->out + "-eval") : fs::path(o->eval_out);
-    const auto r = trainer::evaluate_agents(sc, env, agents.actors, o->seed, o->episodes, eval_out,
-                                            agents.ensembles);
+    const auto r = trainer::evaluate_bundle(b, o->base, sc, o->seed, o->episodes, eval_out);
     // The flight figures are the ensemble's now; the detector's stay the base's.
     for (const auto& [key, value] : r.figures) b.training.evaluation[key] = value;
     std::string command = "jezero ensemble " + o->base;

@@ -8,15 +8,9 @@
 #include <string>
 
 #include "app/commands.hpp"
-#include "common/input_error.hpp"
 #include "nn/bundle.hpp"
-#include "sim/landing_env.hpp"
 #include "sim/scenario.hpp"
-#include "sim/terrain.hpp"
-#include "trainer/arch_from_scenario.hpp"
-#include "trainer/bundle_scenario.hpp"
 #include "trainer/evaluate.hpp"
-#include "trainer/vision_policy.hpp"
 
 namespace jezero::app {
 
@@ -40,20 +34,7 @@ void register_eval(CLI::App& app) {
   cmd->callback([o] {
     const sim::Scenario sc = sim::load_scenario(o->scenario);
     const nn::Bundle b = nn::read_bundle(o->bundle);
-    if (!b.scenario_sha256.empty() && b.scenario_sha256 != sc.sha256) {
-      spdlog::warn("{} was trained on scenario sha256 {}, flying it on {} ({})", o->bundle,
-                   b.scenario_sha256.substr(0, 12), o->scenario, sc.sha256.substr(0, 12));
-    }
-    trainer::check_frame_gaps(b, o->bundle, sc);
-    if (b.agents.size() != 3) {
-      throw InputError(o->bundle, "agents",
-                       "expected 3 agents, got " + std::to_string(b.agents.size()));
-    }
-    const trainer::BandActors agents = trainer::band_actors(b);
-    auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
-    sim::LandingEnv env(sc, terrain);
-    const auto r = trainer::evaluate_agents(sc, env, agents.actors, o->seed, o->episodes, o->out,
-                                            agents.ensembles);
+    const auto r = trainer::evaluate_bundle(b, o->bundle, sc, o->seed, o->episodes, o->out);
     spdlog::info(
         "success rate {:.2f}% over {} episodes from seed {} (baseline {:.2f}%); touchdown "
         "error p95 {:.2f} m, speed p95 {:.2f} m/s; wrote {}/summary.json",

@@ -28,7 +28,6 @@ std::string wcet_step(const verify::PipelineOptions& p, const std::filesystem::p
                       const std::filesystem::path& out) {
   namespace fs = std::filesystem;
   const nn::Bundle b = nn::read_bundle(p.bundle);
-  nn::require_single_networks(b, p.bundle, "jezero pipeline");
   const sim::Scenario sc = sim::load_scenario(p.scenario);
   FlightInputOptions in;
   in.scenario = p.scenario.string();

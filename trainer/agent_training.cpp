@@ -260,11 +260,10 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, const Judge& judge
                                         const std::function<void(int)>& reset,
                                         std::vector<HandOver>& handed, const std::string& what,
                                         const StepFigures* scored,
-                                        std::vector<nn::Actor<float>>* beside = nullptr) {
+                                        std::span<nn::Actor<float>> beside = {}) {
   const int k = judge.k;
   std::map<std::string, int> outcomes;
   FrameActor run(env.scenario().camera.image_px), member(env.scenario().camera.image_px);
-  std::vector<nn::Actor<float>> no_draws;
   nn::Mat<float> features, estimate;
   // Past a hand-over: `actor` in its band, the later agents below it. The
   // bands above k never fly on (leaving band k upwards ends the flight), so
@@ -283,8 +282,8 @@ std::map<std::string, int> band_flights(sim::LandingEnv& env, const Judge& judge
     while (outcome.empty()) {
       const sim::Observation& o = env.observation();
       const Eigen::Vector3d a =
-          mean_action(run, member, actor, beside != nullptr ? *beside : no_draws,
-                      o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
+          mean_action(run, member, actor, beside, o.current.ptr<std::uint8_t>(),
+                      o.previous.ptr<std::uint8_t>());
       if (scored != nullptr) {
         features.resize(scored->head.W.cols(), 1);
         std::copy(run.features().begin(), run.features().end(), features.data());
@@ -474,7 +473,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
   const sim::TrainParams& tp = sc.train;
   const RunLayout& L = ctx.layout;
   const fs::path report_path = L.root / ("agent" + std::to_string(k) + "_report.json");
-  AgentResult res{nn::Actor<float>(ctx.arch), {}, {}, {}, {}};
+  AgentResult res{nn::Actor<float>(ctx.arch), {}, {}, {}};
   nn::Actor<float>& actor = res.actor;
   const Judge judge{k, later.empty() ? nullptr : &later};
   nn::Rng rng(tp.seed * 1000003ULL + static_cast<std::uint64_t>(k));
@@ -762,10 +761,9 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
 
 AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
                         const nn::Actor<float>& actor, const std::vector<HandOver>& start_states,
-                        const nlohmann::json& source,
-                        const std::vector<nn::Actor<float>>& ensemble) {
+                        const nlohmann::json& source, std::vector<nn::Actor<float>> ensemble) {
   const RunLayout& L = ctx.layout;
-  AgentResult res{actor, {}, {}, {}, ensemble};
+  AgentResult res{actor, {}, {}, {}};
   const int n = selection_episodes(ctx);
   std::vector<HandOver> handed;
   const Judge judge{k};
@@ -775,7 +773,7 @@ AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
         reset_to_start(env, ctx.scenario.train, k, start_states, kSelectionStream,
                        static_cast<std::uint64_t>(e), static_cast<std::size_t>(e));
       },
-      handed, "adopted", nullptr, &res.ensemble);
+      handed, "adopted", nullptr, ensemble);
   res.report["adopted"] = source;
   res.report["selection"] = {
       {"episodes", n}, {"goal", judge.goal()}, {"adopted", outcomes}, {"shipped", "adopted"}};

@@ -32,9 +32,6 @@ struct AgentResult {
   nlohmann::json report;                    // estimator and SAC figures
   std::vector<HandOver> next_start_states;  // for agent k + 1 (empty for agent 3)
   LearningCurve curve;                      // one row per SAC episode
-  // Other draws flown beside `actor` (an adopted ensemble: nn::AgentModel::
-  // ensemble); empty for an agent trained here.
-  std::vector<nn::Actor<float>> ensemble;
 };
 
 // Trains agent k (1..3) from its band's demonstrations and start states.
@@ -54,8 +51,7 @@ AgentResult train_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, i
 // action of `actor` and those draws, as the bundle it came from flies it.
 AgentResult adopt_agent(const AgentTrainingContext& ctx, sim::LandingEnv& env, int k,
                         const nn::Actor<float>& actor, const std::vector<HandOver>& start_states,
-                        const nlohmann::json& source,
-                        const std::vector<nn::Actor<float>>& ensemble = {});
+                        const nlohmann::json& source, std::vector<nn::Actor<float>> ensemble = {});
 
 void save_handovers(const std::filesystem::path& path, const std::vector<HandOver>& h);
 std::vector<HandOver> load_handovers(const std::filesystem::path& path);

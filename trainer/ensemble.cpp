@@ -1,7 +1,8 @@
 #include "trainer/ensemble.hpp"
 
+#include <map>
+
 #include "common/input_error.hpp"
-#include "nn/onnx_io.hpp"
 
 namespace jezero::trainer {
 namespace fs = std::filesystem;
@@ -23,6 +24,14 @@ EnsembleDraw parse_ensemble_draw(const std::string& text, const std::string& opt
 nn::Bundle assemble_ensemble(const fs::path& base, const std::vector<EnsembleDraw>& draws) {
   nn::Bundle b = nn::read_bundle(base);
   const std::string base_arch = b.arch.describe();
+  // Per agent, the SHA-256 of each network already flying, and what it is.
+  std::vector<std::map<std::string, std::string>> flying(b.agents.size());
+  for (std::size_t i = 0; i < b.agents.size(); ++i) {
+    const nn::AgentModel& a = b.agents[i];
+    flying[i][b.file_sha256.at(a.file)] = "the base bundle's own agent " + std::to_string(a.index);
+    for (const nn::EnsembleMember& e : a.ensemble)
+      flying[i][b.file_sha256.at(e.file)] = "already in the ensemble (as " + e.file + ")";
+  }
   for (const EnsembleDraw& d : draws) {
     const std::string manifest = (d.bundle / nn::kManifestFile).string();
     if (d.agent < 1 || d.agent > static_cast<int>(b.agents.size()))
@@ -54,18 +63,13 @@ nn::Bundle assemble_ensemble(const fs::path& base, const std::vector<EnsembleDra
                        "the draw is itself an ensemble (" + src.ensemble.front().file +
                            ", ...); add the bundles of its networks instead");
     // A network already in the ensemble would only weigh its errors twice.
-    const std::string hash = other.file_sha256.at(src.file);
-    const std::string base_hash = b.file_sha256.at(dst.file);
-    if (hash == base_hash)
-      throw InputError(manifest, field + ".file",
-                       src.file + " is the base bundle's own agent " + std::to_string(d.agent));
-    for (const nn::EnsembleMember& e : dst.ensemble)
-      if (nn::to_onnx_bytes(e.graph) == nn::to_onnx_bytes(src.graph))
-        throw InputError(manifest, field + ".file",
-                         src.file + " is already in the ensemble (as " + e.file + ")");
-    dst.ensemble.push_back(
-        {"agent" + std::to_string(d.agent) + "_draw" + std::to_string(dst.networks() + 1) + ".onnx",
-         src.graph});
+    const std::string& hash = other.file_sha256.at(src.file);
+    if (const auto f = flying[i].find(hash); f != flying[i].end())
+      throw InputError(manifest, field + ".file", src.file + " is " + f->second);
+    const std::string name =
+        "agent" + std::to_string(d.agent) + "_draw" + std::to_string(dst.networks() + 1) + ".onnx";
+    flying[i][hash] = "already in the ensemble (as " + name + ")";
+    dst.ensemble.push_back({name, src.graph});
   }
   return b;
 }

@@ -7,12 +7,15 @@
 #include <limits>
 
 #include "common/atomic_file.hpp"
+#include "common/input_error.hpp"
 #include "common/progress.hpp"
 #include "common/stats.hpp"
 #include "nn/rng.hpp"
 #include "sim/baseline_controller.hpp"
 #include "sim/flight.hpp"
 #include "sim/fuel_optimal.hpp"
+#include "sim/terrain.hpp"
+#include "trainer/bundle_scenario.hpp"
 #include "trainer/vision_policy.hpp"
 
 namespace jezero::trainer {
@@ -139,6 +142,22 @@ EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
   spdlog::info("evaluation: agents {:.2f}% landed, baseline {:.2f}%",
                100 * res.figures["success_rate"], 100 * res.figures["baseline_success_rate"]);
   return res;
+}
+
+EvaluationResult evaluate_bundle(const nn::Bundle& b, const std::string& bundle,
+                                 const sim::Scenario& sc, std::uint64_t first_seed, int episodes,
+                                 const std::filesystem::path& out_dir) {
+  if (!b.scenario_sha256.empty() && b.scenario_sha256 != sc.sha256) {
+    spdlog::warn("{} was trained on scenario sha256 {}, flying it on {} ({})", bundle,
+                 b.scenario_sha256.substr(0, 12), sc.file.string(), sc.sha256.substr(0, 12));
+  }
+  check_frame_gaps(b, bundle, sc);
+  if (b.agents.size() != 3)
+    throw InputError(bundle, "agents", "expected 3 agents, got " + std::to_string(b.agents.size()));
+  const BandActors agents = band_actors(b);
+  auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
+  sim::LandingEnv env(sc, terrain);
+  return evaluate_agents(sc, env, agents.actors, first_seed, episodes, out_dir, agents.ensembles);
 }
 
 }  // namespace jezero::trainer

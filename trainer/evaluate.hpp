@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "nn/bundle.hpp"
 #include "nn/networks.hpp"
 #include "sim/landing_env.hpp"
 
@@ -31,5 +32,13 @@ EvaluationResult evaluate_agents(const sim::Scenario& sc, sim::LandingEnv& env,
                                  std::uint64_t first_seed, int episodes,
                                  const std::filesystem::path& out_dir,
                                  const std::vector<std::vector<nn::Actor<float>>>& ensembles = {});
+
+// evaluate_agents on a bundle's agents (ensembles flown as their mean), in
+// an environment of its own: warns when the bundle was trained on another
+// scenario, and refuses other frame gaps (check_frame_gaps) or other than 3
+// agents, naming `bundle`.
+EvaluationResult evaluate_bundle(const nn::Bundle& b, const std::string& bundle,
+                                 const sim::Scenario& sc, std::uint64_t first_seed, int episodes,
+                                 const std::filesystem::path& out_dir);
 
 }  // namespace jezero::trainer

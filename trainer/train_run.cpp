@@ -231,12 +231,12 @@ nlohmann::json train(const sim::Scenario& sc, std::shared_ptr<const sim::Terrain
                                       adopted.ensembles[i])
                         : train_agent(ctx, env, k, demos[i], starts,
                                       by_landing ? adopted.after(k) : AdoptedAgents::Actors{});
-    // A resumed run loads an adopted agent as trained: its draws come from the bundle again.
-    if (adopted.adopts(k)) r.ensemble = adopted.ensembles[i];
     reports["agent" + std::to_string(k)] = r.report;
     starts = std::move(r.next_start_states);
     actors.push_back(std::move(r.actor));
-    ensembles.push_back(std::move(r.ensemble));
+    // An adopted agent keeps its draws (a resumed run loads it as trained:
+    // they come from the bundle again); a trained one has none.
+    ensembles.push_back(adopted.adopts(k) ? adopted.ensembles[i] : std::vector<nn::Actor<float>>{});
     curves.push_back(std::move(r.curve));
     write_run("agent" + std::to_string(k));
   }

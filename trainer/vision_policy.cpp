@@ -35,10 +35,11 @@ VisionPolicy::VisionPolicy(std::vector<nn::Actor<float>> actors, int px,
   if (actors_.empty()) throw std::invalid_argument("VisionPolicy: no actors");
   if (!ensembles_.empty() && ensembles_.size() != actors_.size())
     throw std::invalid_argument("VisionPolicy: ensembles must be empty or one list per agent");
+  ensembles_.resize(actors_.size());
 }
 
 Eigen::Vector3d mean_action(FrameActor& run, FrameActor& member, nn::Actor<float>& actor,
-                            std::vector<nn::Actor<float>>& draws, const std::uint8_t* current,
+                            std::span<nn::Actor<float>> draws, const std::uint8_t* current,
                             const std::uint8_t* previous) {
   run.run(actor, current, previous);
   const float* a = run.action();
@@ -54,10 +55,9 @@ Eigen::Vector3d mean_action(FrameActor& run, FrameActor& member, nn::Actor<float
 
 Eigen::Vector3d VisionPolicy::act(const sim::LandingEnv& env) {
   const sim::Observation& o = env.observation();
-  auto& draws =
-      ensembles_.empty() ? no_draws_ : ensembles_.at(static_cast<std::size_t>(env.agent() - 1));
-  return mean_action(run_, member_, actor(env.agent()), draws, o.current.ptr<std::uint8_t>(),
-                     o.previous.ptr<std::uint8_t>());
+  return mean_action(run_, member_, actor(env.agent()),
+                     ensembles_.at(static_cast<std::size_t>(env.agent() - 1)),
+                     o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
 }
 
 }  // namespace jezero::trainer

@@ -4,6 +4,7 @@
 // action; the altitude only chooses the agent.
 #include <Eigen/Core>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "nn/bundle.hpp"
@@ -34,7 +35,7 @@ class FrameActor {
 // `run` is left with the actor's features, what DeepSHAP explains; `member`
 // is scratch for the draws.
 Eigen::Vector3d mean_action(FrameActor& run, FrameActor& member, nn::Actor<float>& actor,
-                            std::vector<nn::Actor<float>>& draws, const std::uint8_t* current,
+                            std::span<nn::Actor<float>> draws, const std::uint8_t* current,
                             const std::uint8_t* previous);
 
 // The actors of a bundle's agents: actors[k - 1] is agent k's network,
@@ -62,8 +63,7 @@ class VisionPolicy {
 
  private:
   std::vector<nn::Actor<float>> actors_;
-  std::vector<std::vector<nn::Actor<float>>> ensembles_;
-  std::vector<nn::Actor<float>> no_draws_;
+  std::vector<std::vector<nn::Actor<float>>> ensembles_;  // one list per agent
   FrameActor run_, member_;
 };
 

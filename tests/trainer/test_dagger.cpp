@@ -7,6 +7,7 @@
 #include "sim/baseline_controller.hpp"
 #include "sim/landing_env.hpp"
 #include "sim/terrain.hpp"
+#include "tests/trainer/shipped_world.hpp"
 #include "trainer/arch_from_scenario.hpp"
 #include "trainer/dagger.hpp"
 #include "trainer/state_encoding.hpp"
@@ -14,17 +15,8 @@
 namespace jezero::trainer {
 namespace {
 
-struct World {
-  sim::Scenario sc = sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
-  std::shared_ptr<const sim::Terrain> terrain =
-      std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
-  sim::LandingEnv env{sc, terrain};
-};
-
-World& world() {
-  static World w;
-  return w;
-}
+using World = test::ShippedWorld;
+World& world() { return test::shipped_world(); }
 
 TEST(Dagger, LabelsEveryVisitedStateWithTheBaselineAndStopsAtTheBand) {
   World& w = world();

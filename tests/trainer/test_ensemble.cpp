@@ -12,6 +12,7 @@
 #include "nn/onnx_io.hpp"
 #include "sim/landing_env.hpp"
 #include "sim/terrain.hpp"
+#include "tests/trainer/shipped_world.hpp"
 #include "trainer/arch_from_scenario.hpp"
 #include "trainer/ensemble.hpp"
 #include "trainer/vision_policy.hpp"
@@ -21,17 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct World {
-  sim::Scenario sc = sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
-  std::shared_ptr<const sim::Terrain> terrain =
-      std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
-  sim::LandingEnv env{sc, terrain};
-};
-
-World& world() {
-  static World w;
-  return w;
-}
+using World = test::ShippedWorld;
+World& world() { return test::shipped_world(); }
 
 nn::Actor<float> random_actor(const nn::ArchSpec& arch, std::uint64_t seed) {
   nn::Actor<float> a(arch);

@@ -9,6 +9,7 @@
 
 #include "sim/landing_env.hpp"
 #include "sim/terrain.hpp"
+#include "tests/trainer/shipped_world.hpp"
 #include "trainer/demonstrations.hpp"
 #include "trainer/estimator_probe.hpp"
 #include "trainer/state_encoding.hpp"
@@ -16,18 +17,8 @@
 namespace jezero::trainer {
 namespace {
 
-// The shipped scenario's world, built once for the suite.
-struct World {
-  sim::Scenario sc = sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
-  std::shared_ptr<const sim::Terrain> terrain =
-      std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
-  sim::LandingEnv env{sc, terrain};
-};
-
-World& world() {
-  static World w;
-  return w;
-}
+using World = test::ShippedWorld;
+World& world() { return test::shipped_world(); }
 
 TEST(EstimatorProbe, BinsCoverTheHeldOutFlightsAndThePriorIsTheirDistance) {
   const sim::Scenario& sc = world().sc;
