@@ -162,7 +162,6 @@ void run_infer(const InferOptions& o) {
   }
   cv::setNumThreads(1);
   const nn::Bundle b = nn::read_bundle(o.bundle);
-  nn::require_single_networks(b, o.bundle, "jezero bench infer");
   const FlightInputs fi = flight_inputs(o.inputs, b, o.bundle);
   const fs::path out = fs::absolute(o.out);
   fs::path gen = o.generated;
@@ -201,9 +200,19 @@ void run_infer(const InferOptions& o) {
   nlohmann::json nets = nlohmann::json::array();
   std::vector<nn::Mat<double>> feature_pool(b.agents.size());
   for (const auto& agent : b.agents) {
-    const std::string file = (fs::path(o.bundle) / agent.file).string();
-    nn::Actor<float> actor = nn::actor_from_graph(agent.graph, b.arch, file);
-    cv::dnn::Net net = cv::dnn::readNetFromONNX(file);
+    // The band's networks: the agent's own and an ensemble's draws, all
+    // timed on each frame, as gnc_step runs them.
+    std::vector<nn::Actor<float>> actors;
+    std::vector<cv::dnn::Net> cv_nets;
+    std::int64_t macs = 0;
+    const auto add = [&](const nn::Graph& g, const std::string& name) {
+      const std::string file = (fs::path(o.bundle) / name).string();
+      actors.push_back(nn::actor_from_graph(g, b.arch, file));
+      cv_nets.push_back(cv::dnn::readNetFromONNX(file));
+      macs += actors.back().flight_macs();
+    };
+    add(agent.graph, agent.file);
+    for (const nn::EnsembleMember& d : agent.ensemble) add(d.graph, d.file);
     std::vector<float> ft(static_cast<std::size_t>(fs_)), fp(static_cast<std::size_t>(fs_));
     std::vector<float> feat(static_cast<std::size_t>(F)), act(static_cast<std::size_t>(A));
     std::vector<double> eigen_ns, cv_ns;
@@ -214,19 +223,26 @@ void run_infer(const InferOptions& o) {
       for (const auto& r : fi.records) {
         nn::frame_hwc_to_chw(r.frame_t.data(), px, ft.data());
         nn::frame_hwc_to_chw(r.frame_prev.data(), px, fp.data());
-        const double e = time_ns([&] { actor.act(ft.data(), fp.data(), feat.data(), act.data()); });
+        double e = time_ns([&] { actors[0].act(ft.data(), fp.data(), feat.data(), act.data()); });
         if (rep == 0)
           pool.emplace_back(feat.begin(), feat.end());  // agent k's features on every frame
         if (r.agent != agent.index) continue;
+        std::vector<float> draw_feat(feat.size()), draw_act(act.size());
+        for (std::size_t d = 1; d < actors.size(); ++d)
+          e += time_ns(
+              [&] { actors[d].act(ft.data(), fp.data(), draw_feat.data(), draw_act.data()); });
         eigen_ns.push_back(e);
         std::copy(ft.begin(), ft.end(), bt.ptr<float>());
         std::copy(fp.begin(), fp.end(), bp.ptr<float>());
-        cv_ns.push_back(time_ns([&] {
-          net.setInput(bt, nn::kFrameT);
-          net.setInput(bp, nn::kFramePrev);
-          std::vector<cv::Mat> outs;
-          net.forward(outs, std::vector<cv::String>{nn::kFeatures, nn::kActions});
-        }));
+        double c = 0.0;
+        for (cv::dnn::Net& net : cv_nets)
+          c += time_ns([&] {
+            net.setInput(bt, nn::kFrameT);
+            net.setInput(bp, nn::kFramePrev);
+            std::vector<cv::Mat> outs;
+            net.forward(outs, std::vector<cv::String>{nn::kFeatures, nn::kActions});
+          });
+        cv_ns.push_back(c);
       }
     }
     nn::Mat<double>& P = feature_pool[static_cast<std::size_t>(agent.index - 1)];
@@ -235,13 +251,17 @@ void run_infer(const InferOptions& o) {
       for (int j = 0; j < F; ++j)
         P(j, i) = pool[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
     const std::string k = std::to_string(agent.index);
-    nets.push_back({{"network", "agent" + k + " (extractor + actor head)"},
-                    {"macs", actor.flight_macs()},
-                    {"fixed_ns", fixed["gnc"][k]["median_ns"]},
-                    {"fixed_native_ns", fixed_native["gnc"][k]["median_ns"]},
-                    {"eigen_ns", median(eigen_ns)},
-                    {"opencv_ns", median(cv_ns)},
-                    {"agent", agent.index}});
+    nets.push_back(
+        {{"network",
+          actors.size() == 1
+              ? "agent" + k + " (extractor + actor head)"
+              : fmt::format("agent{} (ensemble of {} extractors + actor heads)", k, actors.size())},
+         {"macs", macs},
+         {"fixed_ns", fixed["gnc"][k]["median_ns"]},
+         {"fixed_native_ns", fixed_native["gnc"][k]["median_ns"]},
+         {"eigen_ns", median(eigen_ns)},
+         {"opencv_ns", median(cv_ns)},
+         {"agent", agent.index}});
   }
   {
     // Every detector of a bundle has the same shape, so one times them all.

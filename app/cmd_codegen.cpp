@@ -37,7 +37,6 @@ struct CodegenOptions {
 
 void run_codegen(const CodegenOptions& o) {
   const nn::Bundle b = nn::read_bundle(o.bundle);
-  nn::require_single_networks(b, o.bundle, "the code generator");  // before calibrating
   codegen::Calibration cal;
   if (o.calibration == "sim") {
     // One calibration procedure for codegen, verify and pipeline, so the code

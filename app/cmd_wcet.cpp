@@ -42,7 +42,6 @@ struct WcetCmdOptions {
 void run_wcet_cmd(const WcetCmdOptions& o) {
   namespace fs = std::filesystem;
   const nn::Bundle b = nn::read_bundle(o.bundle);
-  nn::require_single_networks(b, o.bundle, "jezero wcet");
   const sim::Scenario scenario = sim::load_scenario(o.inputs.scenario);
   const FlightInputs fi = flight_inputs(o.inputs, b, o.bundle);
 

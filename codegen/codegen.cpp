@@ -27,7 +27,6 @@ Generated generate(const std::filesystem::path& bundle_dir,
                    const std::vector<FramePair>& calibration, const std::string& calibration_note,
                    const QuantiseOptions& opt) {
   nn::Bundle b = nn::read_bundle(bundle_dir);
-  nn::require_single_networks(b, bundle_dir, "the code generator");
   b.file_sha256[nn::kManifestFile] = sha256_file_hex(bundle_dir / nn::kManifestFile);
   return generate(b, calibration, calibration_note, opt);
 }

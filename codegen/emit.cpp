@@ -151,7 +151,7 @@ struct TraceSlot {
   int y = 0, post = 0, wide = 0;
 };
 
-std::vector<TraceSlot> trace_layout(const QAgent& a) {
+std::vector<TraceSlot> trace_layout(const QNetwork& a) {
   std::vector<TraceSlot> t;
   int off = 0, wide = 0;
   for (const QLayer& l : a.head) {
@@ -163,7 +163,7 @@ std::vector<TraceSlot> trace_layout(const QAgent& a) {
   return t;
 }
 
-int trace_words(const QAgent& a) {
+int trace_words(const QNetwork& a) {
   int n = 0;
   for (const QLayer& l : a.head) n += (is_table(l.act) ? 2 : 1) * l.out;
   return n;
@@ -171,15 +171,30 @@ int trace_words(const QAgent& a) {
 
 bool is_wide(const QLayer& l) { return l.out_bits == target::kWideBits; }
 
+// Every network of the agents' bands: each agent's own, then its draws.
+std::vector<const QNetwork*> networks(const QFlight& q) {
+  std::vector<const QNetwork*> n;
+  for (const QAgent& a : q.agents) {
+    n.push_back(&a);
+    for (const QNetwork& d : a.draws) n.push_back(&d);
+  }
+  return n;
+}
+
+bool has_draws(const QFlight& q) {
+  return std::any_of(q.agents.begin(), q.agents.end(),
+                     [](const QAgent& a) { return !a.draws.empty(); });
+}
+
 // The int32 trace: the head's wide pre-activations, and before the head runs
 // the extractor's wide tensors (dead by then, so they share it).
 int wide_words(const QFlight& q) {
   int n = 0;
-  for (const QAgent& a : q.agents) {
+  for (const QNetwork* a : networks(q)) {
     int m = 0;
-    for (const QLayer& l : a.head) m += l.out;
+    for (const QLayer& l : a->head) m += l.out;
     n = std::max(n, m);
-    for (const QLayer& l : a.extractor)
+    for (const QLayer& l : a->extractor)
       if (is_wide(l)) n = std::max(n, l.out);
   }
   return n;
@@ -187,7 +202,8 @@ int wide_words(const QFlight& q) {
 
 std::vector<Buffer> gnc_buffers(const QFlight& q) {
   int conv_words[3] = {0, 0, 0}, cat = 0, ext[2] = {0, 0}, trace = 0;
-  for (const QAgent& a : q.agents) {
+  for (const QNetwork* n : networks(q)) {
+    const QNetwork& a = *n;
     for (std::size_t l = 0; l < 2 && l < a.conv.size(); ++l)
       conv_words[l] = std::max(conv_words[l], a.conv[l].out * a.conv[l].px * a.conv[l].px);
     cat = std::max(cat, 2 * a.conv.back().out * a.conv.back().px * a.conv.back().px);
@@ -195,14 +211,17 @@ std::vector<Buffer> gnc_buffers(const QFlight& q) {
       if (!is_wide(a.extractor[l])) ext[l] = std::max(ext[l], a.extractor[l].out);
     trace = std::max(trace, trace_words(a));
   }
-  return {{"conv0_t", conv_words[0], 0, 1},
-          {"conv1_t", conv_words[1], 1, 2},
-          {"cat", cat, 2, 6},
-          {"conv0_p", conv_words[0], 3, 4},
-          {"conv1_p", conv_words[1], 4, 5},
-          {"ext0", ext[0], 6, 7},
-          {"ext1", ext[1], 7, 8},
-          {"trace", trace, 9, 9}};
+  std::vector<Buffer> b = {{"conv0_t", conv_words[0], 0, 1},
+                           {"conv1_t", conv_words[1], 1, 2},
+                           {"cat", cat, 2, 6},
+                           {"conv0_p", conv_words[0], 3, 4},
+                           {"conv1_p", conv_words[1], 4, 5},
+                           {"ext0", ext[0], 6, 7},
+                           {"ext1", ext[1], 7, 8},
+                           {"trace", trace, 9, 9}};
+  // A draw's features (the agent's own go to the caller's features_out).
+  if (has_draws(q)) b.push_back({"draw_features", q.features, 8, 9});
+  return b;
 }
 
 std::vector<Buffer> monitor_buffers(const QFlight& q) {
@@ -230,48 +249,28 @@ std::vector<Buffer> monitor_buffers(const QFlight& q) {
   return b;
 }
 
-std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, const ArenaPlan& m,
-                       std::int64_t& rom) {
-  const std::string k = std::to_string(a.index);
-  const std::string P = "kA" + k;
-  std::string s = banner(q, "Agent " + k + ": extractor, actor head and its DeepSHAP.");
-  s += "#include \"jezero_internal.hpp\"\n\n" + abi_assert() +
-       "\nnamespace jezero::generated {\n\nnamespace {\n\n";
-  rom = 0;
+// The weights and biases of one network; returns their ROM bytes.
+std::int64_t network_arrays(std::string& s, const std::string& P, const QNetwork& a) {
+  std::int64_t rom = 0;
   for (std::size_t l = 0; l < a.conv.size(); ++l)
     rom += layer_arrays(s, P + "Conv" + std::to_string(l), a.conv[l]);
   for (std::size_t l = 0; l < a.extractor.size(); ++l)
     rom += layer_arrays(s, P + "Ext" + std::to_string(l), a.extractor[l]);
   for (std::size_t l = 0; l < a.head.size(); ++l)
     rom += layer_arrays(s, P + "Head" + std::to_string(l), a.head[l]);
-  s += fmt::format(
-      "// DeepSHAP background: {} samples at the features format Q{}, and the\n"
-      "// head's pre/post activations on them.\n",
-      a.background, a.extractor.back().out_frac);
-  s += array("int16_t", P + "BgFeatures", a.bg_features);
-  s += "// Their weights at Q16 (sum 65536).\n" +
-       array("int32_t", P + "BgWeightsQ16", a.bg_weights_q16);
-  rom += static_cast<std::int64_t>(a.bg_features.size() * 2 + a.bg_weights_q16.size() * 4);
-  for (std::size_t l = 0; l < a.head.size(); ++l) {
-    if (a.head[l].act == QAct::None) continue;
-    s += fmt::format("// head{}: wide pre-activations at Q{}{}.\n", l, a.shap[l].wide_frac,
-                     a.head[l].act == QAct::Tanh ? " and tanh outputs at Q15" : "");
-    s += array("int32_t", P + "BgWide" + std::to_string(l), a.shap[l].bg_wide);
-    rom += static_cast<std::int64_t>(4 * a.shap[l].bg_wide.size());
-    if (a.head[l].act == QAct::Tanh) {
-      s += array("int16_t", P + "BgPost" + std::to_string(l), a.shap[l].bg_post);
-      rom += static_cast<std::int64_t>(2 * a.shap[l].bg_post.size());
-    }
-  }
-  s += "\n}  // namespace\n\n";
+  return rom;
+}
 
-  // Extractor.
+// `fn`_extract: the convs over both frames and the extractor, into features.
+std::string extract_function(const QNetwork& a, const std::string& fn, const std::string& P,
+                             const ArenaPlan& g) {
+  std::string s;
   const int P0 = a.conv.front().px;
   const std::string cat_off = fmt::format("arena + {}", g.offset.at("cat"));
   s += fmt::format(
-      "void agent{}_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,\n"
+      "void {}_extract(const uint8_t* frame_t, const uint8_t* frame_prev, int16_t* arena,\n"
       "                     int32_t* {}, int16_t* features) {{\n",
-      k, std::any_of(a.extractor.begin(), a.extractor.end(), is_wide) ? "wide" : "/* wide */");
+      fn, std::any_of(a.extractor.begin(), a.extractor.end(), is_wide) ? "wide" : "/* wide */");
   for (int f = 0; f < 2; ++f) {
     const std::string tag = f == 0 ? "t" : "p";
     std::string in = f == 0 ? "frame_t" : "frame_prev";
@@ -303,6 +302,39 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
     in = outp;
   }
   s += "}\n\n";
+  return s;
+}
+
+std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, const ArenaPlan& m,
+                       std::int64_t& rom) {
+  const std::string k = std::to_string(a.index);
+  const std::string P = "kA" + k;
+  std::string s = banner(q, "Agent " + k + ": extractor, actor head and its DeepSHAP.");
+  s += "#include \"jezero_internal.hpp\"\n\n" + abi_assert() +
+       "\nnamespace jezero::generated {\n\nnamespace {\n\n";
+  rom = network_arrays(s, P, a);
+  s += fmt::format(
+      "// DeepSHAP background: {} samples at the features format Q{}, and the\n"
+      "// head's pre/post activations on them.\n",
+      a.background, a.extractor.back().out_frac);
+  s += array("int16_t", P + "BgFeatures", a.bg_features);
+  s += "// Their weights at Q16 (sum 65536).\n" +
+       array("int32_t", P + "BgWeightsQ16", a.bg_weights_q16);
+  rom += static_cast<std::int64_t>(a.bg_features.size() * 2 + a.bg_weights_q16.size() * 4);
+  for (std::size_t l = 0; l < a.head.size(); ++l) {
+    if (a.head[l].act == QAct::None) continue;
+    s += fmt::format("// head{}: wide pre-activations at Q{}{}.\n", l, a.shap[l].wide_frac,
+                     a.head[l].act == QAct::Tanh ? " and tanh outputs at Q15" : "");
+    s += array("int32_t", P + "BgWide" + std::to_string(l), a.shap[l].bg_wide);
+    rom += static_cast<std::int64_t>(4 * a.shap[l].bg_wide.size());
+    if (a.head[l].act == QAct::Tanh) {
+      s += array("int16_t", P + "BgPost" + std::to_string(l), a.shap[l].bg_post);
+      rom += static_cast<std::int64_t>(2 * a.shap[l].bg_post.size());
+    }
+  }
+  s += "\n}  // namespace\n\n";
+
+  s += extract_function(a, "agent" + k, P, g);
 
   // Head: trace = y0 [post0] y1 [post1] ..., wide = z0 z1 ...
   const auto tl = trace_layout(a);
@@ -363,6 +395,38 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
       A, F, cur, P, F, P, A * F, final_shift);
   if (final_shift < 0 || final_shift > 62)
     throw std::runtime_error("emit: SHAP shift out of range");
+  return s;
+}
+
+// A draw of agent a's ensemble: its networks' arrays, `agentK_drawD_extract`
+// and `agentK_drawD_head` (the head without DeepSHAP's wide trace: only
+// the agent's own network is explained).
+std::string draw_file(const QFlight& q, const QAgent& a, std::size_t d, const ArenaPlan& g,
+                      std::int64_t& rom) {
+  const QNetwork& n = a.draws[d];
+  const std::string fn = fmt::format("agent{}_draw{}", a.index, d + 1);
+  const std::string P = fmt::format("kA{}D{}", a.index, d + 1);
+  std::string s =
+      banner(q, fmt::format("Agent {}, draw {} of its ensemble of {}: extractor and actor head.",
+                            a.index, d + 2, a.networks()));
+  s += "#include \"jezero_internal.hpp\"\n\n" + abi_assert() +
+       "\nnamespace jezero::generated {\n\nnamespace {\n\n";
+  rom = network_arrays(s, P, n);
+  s += "\n}  // namespace\n\n" + extract_function(n, fn, P, g);
+  const auto tl = trace_layout(n);
+  s += fmt::format("void {}_head(const int16_t* features, int16_t* trace) {{\n", fn);
+  for (std::size_t l = 0; l < n.head.size(); ++l) {
+    const QLayer& h = n.head[l];
+    const std::string L = std::to_string(l);
+    const std::string in = l == 0 ? "features" : fmt::format("trace + {}", tl[l - 1].post);
+    s += fmt::format("  target::dense<{}, {}, {}>({}, {}Head{}W, {}Head{}B, {}, {}, trace + {});\n",
+                     h.in, h.out, acc_args(h), in, P, L, P, L, h.shift(),
+                     is_table(h.act) ? "Act::None" : act_of(h.act), tl[l].y);
+    if (is_table(h.act))
+      s += fmt::format("  target::apply_table<{}>({}, trace + {}, trace + {});\n", h.out,
+                       h.act == QAct::Tanh ? "kTanhTable" : "kSigmoidTable", tl[l].y, tl[l].post);
+  }
+  s += "}\n\n}  // namespace jezero::generated\n";
   return s;
 }
 
@@ -556,6 +620,13 @@ std::string internal_header(const QFlight& q) {
         "void agent{0}_shap(const int16_t* features, int16_t* arena, int32_t* wide, int64_t* acc,\n"
         "                 int16_t* shap);\n",
         a.index);
+  for (const QAgent& a : q.agents)
+    for (std::size_t d = 1; d <= a.draws.size(); ++d)
+      s += fmt::format(
+          "void agent{0}_draw{1}_extract(const uint8_t* frame_t, const uint8_t* frame_prev,\n"
+          "                     int16_t* arena, int32_t* wide, int16_t* features);\n"
+          "void agent{0}_draw{1}_head(const int16_t* features, int16_t* trace);\n",
+          a.index, d);
   for (const QDetector& d : q.detectors)
     s += fmt::format("int16_t {}_run(const int16_t* rows, int16_t* arena);\n", d.name);
   s += "\n}  // namespace jezero::generated\n";
@@ -588,6 +659,11 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
       "int32_t g_monitor_wide[{}];\n"
       "int64_t g_shap_acc[{}];\n\n",
       e.gnc.words, e.monitor.words, wide_words(q), wide_words(q), q.actions * q.features);
+  if (has_draws(q))
+    s += fmt::format(
+        "// The sum of an ensemble's Q15 actions, before their mean.\n"
+        "int32_t g_gnc_action_sum[{}];\n\n",
+        q.actions);
   std::string floors;
   for (const QAgent& a : q.agents)
     floors += fmt::format(
@@ -608,8 +684,10 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
        "                 int16_t actions_out[kActions]) {\n"
        "  const int32_t agent = select_agent(altitude_cm);\n"
        "  int16_t* const trace = g_gnc_arena + " +
-       std::to_string(e.gnc.offset.at("trace")) +
-       ";\n"
+       std::to_string(e.gnc.offset.at("trace")) + ";\n" +
+       (has_draws(q) ? fmt::format("  int16_t* const draw_features = g_gnc_arena + {};\n",
+                                   e.gnc.offset.at("draw_features"))
+                     : std::string()) +
        "  int action_offset = 0;\n"
        "  switch (agent) {\n";
   for (const QAgent& a : q.agents) {
@@ -617,10 +695,30 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
     s += fmt::format(
         "    case {0}:\n"
         "      agent{0}_extract(frame_t, frame_prev, g_gnc_arena, g_gnc_wide, features_out);\n"
-        "      agent{0}_head(features_out, trace, g_gnc_wide);\n"
-        "      action_offset = {1};\n"
-        "      break;\n",
-        a.index, tl.back().post);
+        "      agent{0}_head(features_out, trace, g_gnc_wide);\n",
+        a.index);
+    int offset = tl.back().post;
+    if (!a.draws.empty()) {
+      // Every draw runs on the same frames in the same buffers; the features
+      // out stay the agent's own (what the monitor explains).
+      s += fmt::format(
+          "      // The band flies the mean of its {} networks' actions.\n"
+          "      for (int i = 0; i < kActions; ++i) g_gnc_action_sum[i] = trace[{} + i];\n",
+          a.networks(), offset);
+      for (std::size_t d = 0; d < a.draws.size(); ++d) {
+        offset = trace_layout(a.draws[d]).back().post;
+        s += fmt::format(
+            "      agent{0}_draw{1}_extract(frame_t, frame_prev, g_gnc_arena, g_gnc_wide, "
+            "draw_features);\n"
+            "      agent{0}_draw{1}_head(draw_features, trace);\n"
+            "      for (int i = 0; i < kActions; ++i) g_gnc_action_sum[i] += trace[{2} + i];\n",
+            a.index, d + 1, offset);
+      }
+      s +=
+          fmt::format("      target::mean_round_all<kActions, {}>(g_gnc_action_sum, trace + {});\n",
+                      a.networks(), offset);
+    }
+    s += fmt::format("      action_offset = {};\n      break;\n", offset);
   }
   s += "    default:\n      break;\n  }\n"
        "  for (int i = 0; i < kActions; ++i) actions_out[i] = trace[action_offset + i];\n"
@@ -676,8 +774,8 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
 
 Emitted emit(const QFlight& q) {
   if (q.agents.empty()) throw std::runtime_error("emit: no agents");
-  for (const QAgent& a : q.agents)
-    if (a.conv.size() != 3 || a.extractor.size() != 3)
+  for (const QNetwork* a : networks(q))
+    if (a->conv.size() != 3 || a->extractor.size() != 3)
       throw std::runtime_error("emit: needs 3 convs and 3 extractor dense layers");
   Emitted e;
   e.gnc = plan(gnc_buffers(q));
@@ -687,6 +785,12 @@ Emitted emit(const QFlight& q) {
     std::int64_t rom = 0;
     e.files["jezero_agent" + std::to_string(a.index) + ".cpp"] =
         agent_file(q, a, e.gnc, e.monitor, rom);
+    for (std::size_t d = 0; d < a.draws.size(); ++d) {
+      std::int64_t r = 0;
+      e.files[fmt::format("jezero_agent{}_draw{}.cpp", a.index, d + 1)] =
+          draw_file(q, a, d, e.gnc, r);
+      rom += r;
+    }
     e.rom_bytes_per_agent = std::max(e.rom_bytes_per_agent, rom);
   }
   std::int64_t det_rom = 0;

@@ -90,15 +90,18 @@ double act_value(QAct a, double x) {
   return x;
 }
 
-FAgent float_agent(const nn::Bundle& b, std::size_t agent) {
-  const nn::AgentModel& m = b.agents.at(agent);
-  const nn::Actor<float> actor = nn::actor_from_graph(m.graph, b.arch, m.file);
+namespace {
+
+// One network of agent m's band (its own graph or a draw of its ensemble).
+FAgent float_network(const nn::Bundle& b, const nn::AgentModel& m, const nn::Graph& graph,
+                     const std::string& file) {
+  const nn::Actor<float> actor = nn::actor_from_graph(graph, b.arch, file);
   FAgent a;
   a.index = m.index;
   a.band = m.band;
   for (const auto& c : actor.extractor.conv) {
     if (c.shape.k != 3 || c.shape.stride != 1 || c.shape.pad_top != 1 || c.shape.h != c.shape.w)
-      throw InputError(m.file, "extractor conv", "codegen needs 3x3 stride-1 pad-1 square convs");
+      throw InputError(file, "extractor conv", "codegen needs 3x3 stride-1 pad-1 square convs");
     FConv f;
     f.cin = c.shape.cin;
     f.cout = c.shape.cout;
@@ -109,18 +112,39 @@ FAgent float_agent(const nn::Bundle& b, std::size_t agent) {
   }
   for (std::size_t i = 0; i < actor.extractor.dense.layers.size(); ++i)
     a.extractor.push_back(dense_of(actor.extractor.dense.layers[i], actor.extractor.dense.acts[i]));
-  const nn::Mlp<double> head = nn::actor_head_from_graph(m.graph, m.file);
+  const nn::Mlp<double> head = nn::actor_head_from_graph(graph, file);
   for (std::size_t i = 0; i < head.layers.size(); ++i) {
     a.head.push_back(dense_of(head.layers[i], head.acts[i]));
     const QAct act = a.head.back().act;
     const bool last = i + 1 == head.layers.size();
     if (!(act == QAct::LeakyRelu || act == QAct::None || (last && act == QAct::Tanh)))
-      throw InputError(m.file, "actor head layer " + std::to_string(i),
+      throw InputError(file, "actor head layer " + std::to_string(i),
                        "codegen supports LeakyRelu/linear hidden layers and a final Tanh");
   }
   if (a.head.back().act != QAct::Tanh)
-    throw InputError(m.file, "actions", "codegen needs the actions to be tanh-squashed");
+    throw InputError(file, "actions", "codegen needs the actions to be tanh-squashed");
   return a;
+}
+
+}  // namespace
+
+FAgent float_agent(const nn::Bundle& b, std::size_t agent) {
+  const nn::AgentModel& m = b.agents.at(agent);
+  FAgent a = float_network(b, m, m.graph, m.file);
+  for (const nn::EnsembleMember& d : m.ensemble)
+    a.draws.push_back(float_network(b, m, d.graph, d.file));
+  return a;
+}
+
+std::vector<double> band_actions(const FAgent& a, const std::uint8_t* frame_t,
+                                 const std::uint8_t* frame_prev) {
+  std::vector<double> mean = run_agent(a, frame_t, frame_prev).actions();
+  for (const FAgent& d : a.draws) {
+    const std::vector<double> act = run_agent(d, frame_t, frame_prev).actions();
+    for (std::size_t i = 0; i < mean.size(); ++i) mean[i] += act[i];
+  }
+  for (double& v : mean) v /= static_cast<double>(a.networks());
+  return mean;
 }
 
 FDetector float_detector(const nn::Bundle& b, std::size_t k) {

@@ -31,6 +31,10 @@ struct FAgent {
   nn::AltitudeBand band;
   std::vector<FConv> conv;
   std::vector<FDense> extractor, head;
+  // The other draws of an ensemble (nn::AgentModel::ensemble), each laid out
+  // as this one; their own `draws` stay empty.
+  std::vector<FAgent> draws;
+  int networks() const { return 1 + static_cast<int>(draws.size()); }
 };
 
 struct FDetector {
@@ -49,13 +53,18 @@ struct FAgentTrace {
   const std::vector<double>& actions() const { return head_post.back(); }
 };
 
-// Only graphs with the layout nn/export.hpp writes (docs/codegen.md).
+// Only graphs with the layout nn/export.hpp writes (docs/codegen.md). With
+// its ensemble's draws.
 FAgent float_agent(const nn::Bundle& b, std::size_t agent);
 // The bundle's detector k (0-based in b.detectors).
 FDetector float_detector(const nn::Bundle& b, std::size_t k);
 
 // frames: HWC RGB uint8, px * px * 3 bytes each.
 FAgentTrace run_agent(const FAgent& a, const std::uint8_t* frame_t, const std::uint8_t* frame_prev);
+// The band's actions: the mean of the agent's and its draws' (what the
+// float policy flies, trainer::mean_action).
+std::vector<double> band_actions(const FAgent& a, const std::uint8_t* frame_t,
+                                 const std::uint8_t* frame_prev);
 void run_head(const FAgent& a, const std::vector<double>& features,
               std::vector<std::vector<double>>& pre, std::vector<std::vector<double>>& post);
 

@@ -84,15 +84,28 @@ struct QShapLayer {
   std::vector<std::int16_t> bg_post;  // background [N][out] tanh outputs, Q15 (tanh layer only)
 };
 
-struct QAgent {
+// One network of an agent's band: the convs over each frame, the extractor
+// and the actor head, with the report's view of their tensors.
+struct QNetwork {
+  std::vector<QLayer> conv;       // over each frame (uint8 HWC in, the 1/255 folded in)
+  std::vector<QLayer> extractor;  // dense, over [current maps | previous maps] CHW
+  std::vector<QLayer> head;       // features -> actions (the actor head)
+  std::vector<TensorInfo> tensors;
+};
+
+// The agent's own network (the QNetwork base: the one DeepSHAP explains and
+// the detector watches) and what explains it.
+struct QAgent : QNetwork {
   int index = 1;
   std::int32_t alt_min_cm = INT32_MIN;  // inclusive; INT32_MIN = open
   std::int32_t alt_max_cm = INT32_MAX;  // exclusive; INT32_MAX = open
   int frame_gap_steps = 1;              // frame_prev is this many control periods old
-  std::vector<QLayer> conv;             // over each frame (uint8 HWC in, the 1/255 folded in)
-  std::vector<QLayer> extractor;        // dense, over [current maps | previous maps] CHW
-  std::vector<QLayer> head;             // features -> actions (the actor head)
-  std::vector<QShapLayer> shap;         // one per head layer
+  // The other draws of an ensemble (nn::AgentModel::ensemble), each
+  // quantised on its own calibration maxima: the band's actions are the
+  // rounded mean of the Q15 actions of the agent's network and of these
+  // (docs/integer-spec.md, "The ensemble mean"). Empty: one network.
+  std::vector<QNetwork> draws;
+  std::vector<QShapLayer> shap;  // one per head layer
   // This agent's DeepSHAP background: features at its features format and
   // Q16 weights summing to 65536.
   int background = 0;                        // N
@@ -104,7 +117,7 @@ struct QAgent {
   // slightly different backgrounds, and the report says so.
   double bg_rounding_max = 0.0;
   int detector = 0;  // the detector that watches it: QFlight::detectors[detector]
-  std::vector<TensorInfo> tensors;
+  int networks() const { return 1 + static_cast<int>(draws.size()); }
 };
 
 struct QDetector {

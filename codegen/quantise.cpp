@@ -319,6 +319,94 @@ target::LstmPlan lstm_plan(const QDetector& d) {
   return target::LstmPlan::Split32;
 }
 
+// One network's layers, formats and proofs from its own calibration maxima.
+// Also returns what the agent's DeepSHAP needs: the features on every frame
+// and the head pre-activation maxima.
+struct NetworkCalibration {
+  QNetwork net;
+  std::vector<std::vector<double>> features;  // per calibration frame
+  std::vector<double> head_pre_max;           // per head layer
+};
+
+NetworkCalibration quantise_network(const FAgent& fa, const std::vector<FramePair>& calibration,
+                                    int actions) {
+  NetworkCalibration out;
+  QNetwork& a = out.net;
+  std::vector<double>& head_pre_max = out.head_pre_max;
+  std::vector<std::vector<double>>& feats = out.features;
+  // Calibration maxima per tensor.
+  std::vector<double> conv_max(fa.conv.size(), 0.0), ext_max(fa.extractor.size(), 0.0),
+      head_max(fa.head.size(), 0.0);
+  head_pre_max.assign(fa.head.size(), 0.0);
+  for (const FramePair& f : calibration) {
+    const FAgentTrace t = run_agent(fa, f.t.data(), f.prev.data());
+    for (std::size_t l = 0; l < fa.conv.size(); ++l)
+      conv_max[l] = std::max({conv_max[l], max_abs(t.conv_t[l]), max_abs(t.conv_prev[l])});
+    for (std::size_t l = 0; l < fa.extractor.size(); ++l)
+      ext_max[l] = std::max(ext_max[l], max_abs(t.extractor[l]));
+    for (std::size_t l = 0; l < fa.head.size(); ++l) {
+      // Tables take Q12 whatever the range; the report shows the pre-activation.
+      const bool table = fa.head[l].act == QAct::Tanh || fa.head[l].act == QAct::Sigmoid;
+      head_max[l] = std::max(head_max[l], max_abs(table ? t.head_pre[l] : t.head_post[l]));
+      head_pre_max[l] = std::max(head_pre_max[l], max_abs(t.head_pre[l]));
+    }
+    feats.push_back(t.features());
+  }
+  // Layers, formats, proofs. Frames are uint8 (0..255 LSBs, real 0..1).
+  int in_frac = 0;
+  double xmax_q = 255.0, in_real = 1.0;
+  Range range{0, 255};  // LSBs of the layer's input, exactly
+  for (std::size_t l = 0; l < fa.conv.size(); ++l) {
+    const FConv& c = fa.conv[l];
+    const double scale = l == 0 ? 1.0 / 255.0 : 1.0;
+    QLayer ql = make_layer(QLayer::Kind::Conv, "conv" + std::to_string(l), c.cin, c.cout, c.px, c.w,
+                           c.b, QAct::LeakyRelu, in_frac, conv_max[l], scale);
+    // Real inputs are in [0, 1] for conv0 (bytes / 255), as the weights are scaled.
+    const double interval = prove(ql, xmax_q, in_real, c.w, c.b, range, &range);
+    a.tensors.push_back(
+        info(ql.name, 2 * c.cout * c.px * c.px, ql.out_frac, conv_max[l], interval));
+    in_real = std::min(interval, format_max(ql.out_frac));
+    in_frac = ql.out_frac;
+    xmax_q = std::min(32768.0, std::ceil(std::ldexp(in_real, in_frac)));
+    a.conv.push_back(std::move(ql));
+  }
+  for (std::size_t l = 0; l < fa.extractor.size(); ++l) {
+    const FDense& d = fa.extractor[l];
+    QLayer ql = make_layer(QLayer::Kind::Dense, "extractor" + std::to_string(l), d.in, d.out, 0,
+                           d.w, d.b, d.act, in_frac, ext_max[l]);
+    if (l == 0 && fa.extractor.size() > 1) {
+      // Wide: the int16 rounding of this tensor (the coarsest, Q5.10 on the
+      // shipped bundle) was the largest single cause of the thrust error
+      // (docs/codegen.md, "The wide extractor tensor"); its consumer has
+      // few MACs, so its int64 products cost little.
+      ql.out_bits = target::kWideBits;
+      ql.out_frac = std::min(frac_for(ext_max[l], -16, 24) + target::kWideBits - 16, ql.acc_frac());
+    }
+    const double interval = prove(ql, xmax_q, in_real, d.w, d.b, range, &range);
+    a.tensors.push_back(info(ql.name, d.out, ql.out_frac, ext_max[l], interval));
+    a.tensors.back().word_bits = ql.out_bits;
+    in_real = std::min(interval, format_max(ql.out_frac, ql.out_bits));
+    in_frac = ql.out_frac;
+    xmax_q = std::min(std::ldexp(1.0, ql.out_bits - 1), std::ceil(std::ldexp(in_real, in_frac)));
+    a.extractor.push_back(std::move(ql));
+  }
+  a.tensors.back().name = "features";
+  for (std::size_t l = 0; l < fa.head.size(); ++l) {
+    const FDense& d = fa.head[l];
+    QLayer ql = make_layer(QLayer::Kind::Dense, "head" + std::to_string(l), d.in, d.out, 0, d.w,
+                           d.b, d.act, in_frac, head_max[l]);
+    const double interval = prove(ql, xmax_q, in_real, d.w, d.b, range, &range);
+    a.tensors.push_back(info(ql.name, d.out, ql.out_frac, head_max[l], interval));
+    const bool table = d.act == QAct::Tanh || d.act == QAct::Sigmoid;
+    in_real = table ? 1.0 : std::min(interval, format_max(ql.out_frac));
+    in_frac = ql.post_frac();
+    xmax_q = table ? 32767.0 : std::min(32768.0, std::ceil(std::ldexp(in_real, in_frac)));
+    a.head.push_back(std::move(ql));
+  }
+  a.tensors.push_back(info("actions", actions, 15, 1.0, 1.0));
+  return out;
+}
+
 }  // namespace
 
 int frac_for(double max_abs_value, int lo, int hi) {
@@ -442,77 +530,12 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     a.alt_min_cm = to_cm(fa.band.min_m);
     a.alt_max_cm = to_cm(fa.band.max_m);
     a.frame_gap_steps = b.agents[k].frame_gap_steps;
-    // Calibration maxima per tensor.
-    std::vector<double> conv_max(fa.conv.size(), 0.0), ext_max(fa.extractor.size(), 0.0),
-        head_max(fa.head.size(), 0.0), head_pre_max(fa.head.size(), 0.0);
-    std::vector<std::vector<double>> feats;
-    for (const FramePair& f : calibration) {
-      const FAgentTrace t = run_agent(fa, f.t.data(), f.prev.data());
-      for (std::size_t l = 0; l < fa.conv.size(); ++l)
-        conv_max[l] = std::max({conv_max[l], max_abs(t.conv_t[l]), max_abs(t.conv_prev[l])});
-      for (std::size_t l = 0; l < fa.extractor.size(); ++l)
-        ext_max[l] = std::max(ext_max[l], max_abs(t.extractor[l]));
-      for (std::size_t l = 0; l < fa.head.size(); ++l) {
-        // Tables take Q12 whatever the range; the report shows the pre-activation.
-        const bool table = fa.head[l].act == QAct::Tanh || fa.head[l].act == QAct::Sigmoid;
-        head_max[l] = std::max(head_max[l], max_abs(table ? t.head_pre[l] : t.head_post[l]));
-        head_pre_max[l] = std::max(head_pre_max[l], max_abs(t.head_pre[l]));
-      }
-      feats.push_back(t.features());
-    }
-    // Layers, formats, proofs. Frames are uint8 (0..255 LSBs, real 0..1).
-    int in_frac = 0;
-    double xmax_q = 255.0, in_real = 1.0;
-    Range range{0, 255};  // LSBs of the layer's input, exactly
-    for (std::size_t l = 0; l < fa.conv.size(); ++l) {
-      const FConv& c = fa.conv[l];
-      const double scale = l == 0 ? 1.0 / 255.0 : 1.0;
-      QLayer ql = make_layer(QLayer::Kind::Conv, "conv" + std::to_string(l), c.cin, c.cout, c.px,
-                             c.w, c.b, QAct::LeakyRelu, in_frac, conv_max[l], scale);
-      // Real inputs are in [0, 1] for conv0 (bytes / 255), as the weights are scaled.
-      const double interval = prove(ql, xmax_q, in_real, c.w, c.b, range, &range);
-      a.tensors.push_back(
-          info(ql.name, 2 * c.cout * c.px * c.px, ql.out_frac, conv_max[l], interval));
-      in_real = std::min(interval, format_max(ql.out_frac));
-      in_frac = ql.out_frac;
-      xmax_q = std::min(32768.0, std::ceil(std::ldexp(in_real, in_frac)));
-      a.conv.push_back(std::move(ql));
-    }
-    for (std::size_t l = 0; l < fa.extractor.size(); ++l) {
-      const FDense& d = fa.extractor[l];
-      QLayer ql = make_layer(QLayer::Kind::Dense, "extractor" + std::to_string(l), d.in, d.out, 0,
-                             d.w, d.b, d.act, in_frac, ext_max[l]);
-      if (l == 0 && fa.extractor.size() > 1) {
-        // Wide: the int16 rounding of this tensor (the coarsest, Q5.10 on the
-        // shipped bundle) was the largest single cause of the thrust error
-        // (docs/codegen.md, "The wide extractor tensor"); its consumer has
-        // few MACs, so its int64 products cost little.
-        ql.out_bits = target::kWideBits;
-        ql.out_frac =
-            std::min(frac_for(ext_max[l], -16, 24) + target::kWideBits - 16, ql.acc_frac());
-      }
-      const double interval = prove(ql, xmax_q, in_real, d.w, d.b, range, &range);
-      a.tensors.push_back(info(ql.name, d.out, ql.out_frac, ext_max[l], interval));
-      a.tensors.back().word_bits = ql.out_bits;
-      in_real = std::min(interval, format_max(ql.out_frac, ql.out_bits));
-      in_frac = ql.out_frac;
-      xmax_q = std::min(std::ldexp(1.0, ql.out_bits - 1), std::ceil(std::ldexp(in_real, in_frac)));
-      a.extractor.push_back(std::move(ql));
-    }
-    a.tensors.back().name = "features";
-    for (std::size_t l = 0; l < fa.head.size(); ++l) {
-      const FDense& d = fa.head[l];
-      QLayer ql = make_layer(QLayer::Kind::Dense, "head" + std::to_string(l), d.in, d.out, 0, d.w,
-                             d.b, d.act, in_frac, head_max[l]);
-      const double interval = prove(ql, xmax_q, in_real, d.w, d.b, range, &range);
-      a.tensors.push_back(info(ql.name, d.out, ql.out_frac, head_max[l], interval));
-      const bool table = d.act == QAct::Tanh || d.act == QAct::Sigmoid;
-      in_real = table ? 1.0 : std::min(interval, format_max(ql.out_frac));
-      in_frac = ql.post_frac();
-      xmax_q = table ? 32767.0 : std::min(32768.0, std::ceil(std::ldexp(in_real, in_frac)));
-      a.head.push_back(std::move(ql));
-    }
-    a.tensors.push_back(info("actions", q.actions, 15, 1.0, 1.0));
+    NetworkCalibration nc = quantise_network(fa, calibration, q.actions);
+    static_cast<QNetwork&>(a) = std::move(nc.net);
+    std::vector<double>& head_pre_max = nc.head_pre_max;
+    const std::vector<std::vector<double>>& feats = nc.features;
+    for (const FAgent& d : fa.draws)
+      a.draws.push_back(quantise_network(d, calibration, q.actions).net);
 
     // Background at this agent's features format, its head activations as tables.
     const int ff = a.extractor.back().out_frac;
@@ -548,17 +571,22 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
       a.tensors.back().word_bits = 32;
     }
 
-    // DeepSHAP multiplier formats from the calibration features.
+    // DeepSHAP multiplier and value formats from every calibration frame:
+    // a subset spread over them missed the frame that drives the SHAP
+    // values highest, which then saturated (docs/codegen.md, "Calibration").
+    // The detector calibrates on the spread subset.
     std::vector<double> m_max(fa.head.size(), 0.0), mm;
     std::vector<std::vector<double>> agent_shap;
     const std::size_t nshap = std::min(feats.size(), static_cast<std::size_t>(opt.shap_frames));
-    for (std::size_t s = 0; s < nshap; ++s) {
-      // Spread the subset over the whole calibration set (clean and attacked).
-      const std::size_t idx = s * feats.size() / nshap;
-      std::vector<double> phi = run_shap(fa, feats[idx], bg, &mm);
+    for (std::size_t s = 0, next = 0; s < feats.size(); ++s) {
+      std::vector<double> phi = run_shap(fa, feats[s], bg, &mm);
       for (std::size_t l = 0; l < mm.size(); ++l) m_max[l] = std::max(m_max[l], mm[l]);
       shap_max = std::max(shap_max, max_abs(phi));
-      agent_shap.push_back(std::move(phi));
+      // The subset, spread over the whole set (clean and attacked).
+      if (next < nshap && s == next * feats.size() / nshap) {
+        agent_shap.push_back(std::move(phi));
+        ++next;
+      }
     }
     calib_shap.push_back(std::move(agent_shap));
     int g_frac = target::kRescaleFrac;
@@ -667,6 +695,13 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
     }
     for (TensorInfo& t : a.tensors)
       fill(sat, t, t.name == "features" ? a.extractor.back().name : t.name);
+    for (QNetwork& d : a.draws) {
+      ref::SatCount dsat;
+      for (const FramePair& c : calibration)
+        ref::network(q, d, c.t.data(), c.prev.data(), f.data(), act.data(), &dsat);
+      for (TensorInfo& t : d.tensors)
+        fill(dsat, t, t.name == "features" ? d.extractor.back().name : t.name);
+    }
   }
   fill(sat_monitor, q.shap_info, "shap");
   if (q.detector_reads_change) fill(sat_monitor, q.shap_change_info, "shap.change");

@@ -93,7 +93,7 @@ void layer(const QFlight& q, const QLayer& l, const std::vector<std::int64_t>& x
 std::vector<std::int64_t> widen(const Vec16& v) { return {v.begin(), v.end()}; }
 
 // One frame through the convs; input HWC bytes, output CHW.
-Vec16 convs(const QAgent& a, const std::uint8_t* frame, SatCount* sat) {
+Vec16 convs(const QNetwork& a, const std::uint8_t* frame, SatCount* sat) {
   const int P = a.conv.front().px;
   // Input as CHW int64 so every layer reads the same layout.
   std::vector<std::int64_t> x(static_cast<std::size_t>(a.conv.front().in * P * P));
@@ -121,6 +121,18 @@ Vec16 convs(const QAgent& a, const std::uint8_t* frame, SatCount* sat) {
     x = widen(y);
   }
   return y;
+}
+
+// The convs over both frames and the extractor: the features (int16; the
+// last extractor layer is never wide).
+void extract(const QNetwork& n, const std::uint8_t* frame_t, const std::uint8_t* frame_prev,
+             std::int16_t* features, SatCount* sat) {
+  Vec16 cat = convs(n, frame_t, sat);
+  const Vec16 prev = convs(n, frame_prev, sat);
+  cat.insert(cat.end(), prev.begin(), prev.end());
+  std::vector<std::int64_t> x = widen(cat);
+  for (const QLayer& l : n.extractor) x = extractor_layer(l, x, sat);
+  for (std::size_t i = 0; i < x.size(); ++i) features[i] = static_cast<std::int16_t>(x[i]);
 }
 
 }  // namespace
@@ -170,18 +182,40 @@ std::int16_t rescale_tanh(std::int64_t y, std::int64_t y0, std::int64_t z, std::
   return static_cast<std::int16_t>(std::min<std::int64_t>(qv, 16384));
 }
 
+std::int16_t mean_round(std::int64_t sum, int n) {
+  const std::int64_t q = (std::llabs(sum) + n / 2) / n;
+  return static_cast<std::int16_t>(sum < 0 ? -q : q);
+}
+
+void network(const QFlight& q, const QNetwork& n, const std::uint8_t* frame_t,
+             const std::uint8_t* frame_prev, std::int16_t* features, std::int16_t* actions,
+             SatCount* sat) {
+  extract(n, frame_t, frame_prev, features, sat);
+  std::vector<std::int64_t> x(features, features + n.head.front().in);
+  Vec16 y, post;
+  for (const QLayer& l : n.head) {
+    layer(q, l, x, y, post, nullptr, 0, sat);
+    x = widen(post);
+  }
+  std::copy(post.begin(), post.end(), actions);
+}
+
 void agent(const QFlight& q, const QAgent& a, const std::uint8_t* frame_t,
            const std::uint8_t* frame_prev, std::int16_t* features, std::int16_t* actions,
            SatCount* sat) {
-  Vec16 cat = convs(a, frame_t, sat);
-  const Vec16 prev = convs(a, frame_prev, sat);
-  cat.insert(cat.end(), prev.begin(), prev.end());
-  std::vector<std::int64_t> x = widen(cat);
-  for (const QLayer& l : a.extractor) x = extractor_layer(l, x, sat);
-  // The features are int16 (the last extractor layer is never wide).
-  for (std::size_t i = 0; i < x.size(); ++i) features[i] = static_cast<std::int16_t>(x[i]);
+  // The agent's own head through head(): its wide pre-activations count in `sat`.
+  extract(a, frame_t, frame_prev, features, sat);
   const HeadTrace h = head(q, a, features, sat);
   std::copy(h.post.back().begin(), h.post.back().end(), actions);
+  if (a.draws.empty()) return;
+  std::vector<std::int64_t> sum(actions, actions + q.actions);
+  std::vector<std::int16_t> f(static_cast<std::size_t>(q.features)),
+      act(static_cast<std::size_t>(q.actions));
+  for (const QNetwork& d : a.draws) {
+    network(q, d, frame_t, frame_prev, f.data(), act.data(), nullptr);
+    for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += act[i];
+  }
+  for (std::size_t i = 0; i < sum.size(); ++i) actions[i] = mean_round(sum[i], a.networks());
 }
 
 HeadTrace head(const QFlight& q, const QAgent& a, const std::int16_t* features, SatCount* sat) {

@@ -34,7 +34,17 @@ struct HeadTrace {
   std::vector<std::vector<std::int64_t>> wide;
 };
 
-// frames: HWC RGB uint8. features: F, actions: A (Q15).
+// The spec's ensemble mean of n Q15 values summing to `sum`: sum / n rounded
+// to nearest, ties away from zero.
+std::int16_t mean_round(std::int64_t sum, int n);
+
+// One network. frames: HWC RGB uint8. features: F, actions: A (Q15).
+void network(const QFlight& q, const QNetwork& n, const std::uint8_t* frame_t,
+             const std::uint8_t* frame_prev, std::int16_t* features, std::int16_t* actions,
+             SatCount* sat = nullptr);
+// What gnc_step returns: the features of the agent's own network (what
+// DeepSHAP explains) and the band's actions, the mean_round of its networks'
+// actions when it has draws. `sat` counts the agent's own network only.
 void agent(const QFlight& q, const QAgent& a, const std::uint8_t* frame_t,
            const std::uint8_t* frame_prev, std::int16_t* features, std::int16_t* actions,
            SatCount* sat = nullptr);

@@ -32,6 +32,14 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const FAgentTrace t = run_agent(fa, frames[i].t.data(), frames[i].prev.data());
       ref::agent(q, a, frames[i].t.data(), frames[i].prev.data(), f.data(), act.data());
+      // An ensemble's thrust is its mean's, float against fixed; the split
+      // below stays the agent's own network's (what the features feed).
+      std::vector<double> band = t.actions();
+      std::vector<std::int16_t> own = act;
+      if (!a.draws.empty()) {
+        band = band_actions(fa, frames[i].t.data(), frames[i].prev.data());
+        ref::network(q, a, frames[i].t.data(), frames[i].prev.data(), f.data(), own.data());
+      }
       const double scale[3] = {q.thrust_xy_max_n, q.thrust_xy_max_n, q.thrust_z_max_n / 2.0};
       std::vector<double> fq(f.size());
       for (std::size_t j = 0; j < f.size(); ++j) fq[j] = f[j] * ff;
@@ -40,12 +48,12 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
       for (int j = 0; j < q.actions; ++j) {
         const std::size_t jj = static_cast<std::size_t>(j);
         const double sc = scale[std::min(j, 2)];
-        const double err = std::abs(t.actions()[jj] - act[jj] / 32768.0) * sc;
+        const double err = std::abs(band[jj] - act[jj] / 32768.0) * sc;
         ae.thrust_max_n = std::max(ae.thrust_max_n, err);
         ae.thrust_from_features_max_n = std::max(ae.thrust_from_features_max_n,
                                                  std::abs(post.back()[jj] - t.actions()[jj]) * sc);
         ae.thrust_head_own_max_n =
-            std::max(ae.thrust_head_own_max_n, std::abs(act[jj] / 32768.0 - post.back()[jj]) * sc);
+            std::max(ae.thrust_head_own_max_n, std::abs(own[jj] / 32768.0 - post.back()[jj]) * sc);
         sum += err;
       }
       for (int j = 0; j < q.features; ++j)
@@ -175,14 +183,21 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
       kGeneratorVersion, q.bundle_sha256, calibration_frames, calibration_note);
   s += "## Sizes\n\n| network | parameters | MACs per step | ROM bytes |\n|---|---|---|---|\n";
   for (const QAgent& a : q.agents) {
-    std::int64_t p = 0, m = 0, rom = 0;
-    for (const auto* ls : {&a.conv, &a.extractor, &a.head})
-      for (const QLayer& l : *ls) {
-        p += l.params();
-        m += l.macs() * (ls == &a.conv ? 2 : 1);
-        rom += static_cast<std::int64_t>(l.w.size() * 2 + l.b.size() * (l.acc64 ? 8 : 4));
-      }
-    s += fmt::format("| agent {} (extractor + head) | {} | {} | {} |\n", a.index, p, m, rom);
+    const auto sizes = [&](const QNetwork& n, const std::string& what) {
+      std::int64_t p = 0, m = 0, rom = 0;
+      for (const auto* ls : {&n.conv, &n.extractor, &n.head})
+        for (const QLayer& l : *ls) {
+          p += l.params();
+          m += l.macs() * (ls == &n.conv ? 2 : 1);
+          rom += static_cast<std::int64_t>(l.w.size() * 2 + l.b.size() * (l.acc64 ? 8 : 4));
+        }
+      s += fmt::format("| {} | {} | {} | {} |\n", what, p, m, rom);
+    };
+    sizes(a, fmt::format("agent {} (extractor + head)", a.index));
+    for (std::size_t d = 0; d < a.draws.size(); ++d)
+      sizes(a.draws[d], fmt::format("agent {} draw {} of {} (extractor + head; the GNC step flies "
+                                    "their mean)",
+                                    a.index, d + 2, a.networks()));
     std::int64_t sm = 0, srom = static_cast<std::int64_t>(a.bg_features.size() * 2 +
                                                           a.bg_weights_q16.size() * 4);
     for (std::size_t l = 0; l < a.head.size(); ++l) {
@@ -215,6 +230,13 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
       4 * e.wide_words, 8 * q.actions * q.features);
 
   s += "## Float against fixed point (calibration frames)\n\n";
+  for (const QAgent& a : q.agents)
+    if (!a.draws.empty())
+      s += fmt::format(
+          "Agent {} is an ensemble of {} networks: its thrust errors compare the float mean "
+          "of their actions with the fixed one (the Q15 mean, rounded to nearest, ties away "
+          "from zero); its features, SHAP values and the thrust split are its own network's.\n\n",
+          a.index, a.networks());
   s += fmt::format(
       "Bounds: max thrust error {} N, mean {} N; max SHAP error {} of the agent's largest |SHAP| "
       "or {} LSB of Q{} when larger; P(attack) {}.\n\n",
@@ -281,6 +303,16 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
       s += fmt::format("| head{} | Q{} | {} | {:.4g} |\n", l, a.shap[l].m_frac,
                        accumulation(a.shap[l].acc64, a.shap[l].block, "rows"), a.shap[l].acc_bound);
     s += "\n";
+    for (std::size_t d = 0; d < a.draws.size(); ++d) {
+      const QNetwork& n = a.draws[d];
+      s += fmt::format("#### Agent {}, draw {} of {}\n\n", a.index, d + 2, a.networks());
+      layer_table(s, n.conv);
+      for (const QLayer& l : n.extractor) layer_table(s, {l});
+      layer_table(s, n.head);
+      s += "\n";
+      tensor_table(s, n.tensors);
+      s += "\n";
+    }
   }
   s += fmt::format(
       "### SHAP and detector{}\n\nSHAP values Q{} (mean over the background in int64, "

@@ -207,18 +207,6 @@ bool Bundle::has_ensemble() const {
   return false;
 }
 
-void require_single_networks(const Bundle& b, const fs::path& dir, const std::string& what) {
-  for (std::size_t i = 0; i < b.agents.size(); ++i) {
-    const AgentModel& a = b.agents[i];
-    if (a.ensemble.empty()) continue;
-    throw InputError((dir / kManifestFile).string(), "agents[" + std::to_string(i) + "].ensemble",
-                     "agent " + std::to_string(a.index) + " is an ensemble of " +
-                         std::to_string(a.networks()) +
-                         " networks, and ensembles are not built into " + what +
-                         " yet (jezero eval and train fly them)");
-  }
-}
-
 std::string detector_name(std::size_t k, std::size_t count) {
   return count == 1 ? "detector" : "detector" + std::to_string(k + 1);
 }

@@ -123,11 +123,6 @@ struct Bundle {
 void write_bundle(const std::filesystem::path& dir, Bundle& b);
 // Full validation; every failure is an InputError naming the file.
 Bundle read_bundle(const std::filesystem::path& dir);
-// For the commands that fly or compile one network per agent: an InputError
-// naming the manifest and the first agent with an ensemble, and saying that
-// `what` does not take one yet.
-void require_single_networks(const Bundle& b, const std::filesystem::path& dir,
-                             const std::string& what);
 
 // Detector k (0-based) of `count`: "detector" when one watches every agent,
 // else "detector1", "detector2", ...: the stem of its file, its graph name,

@@ -578,6 +578,35 @@ void rescale_tanh_all(const int16_t* y, const int16_t* y0, const int32_t* z, con
   for (int k = 0; k < N; ++k) r[k] = rescale_tanh(y[k], y0[k], z[k], z0[k], zf);
 }
 
+// The ensemble mean (docs/integer-spec.md, "The ensemble mean"): y[i] =
+// sum[i] / N rounded to nearest, ties away from zero, for sums of N Q15
+// values. Branch-free: the magnitude is rounded and the sign put back; the
+// mean of int16 values stays inside their range, so nothing saturates. The
+// quotient is a multiply by the reciprocal, exact for every dividend below
+// 2^26 (Granlund and Montgomery 1994), so no divide instruction runs and the
+// latency does not depend on the data.
+constexpr int ceil_log2(int n) {
+  int l = 0;
+  for (int i = 0; i < 31; ++i) l += (1 << l) < n ? 1 : 0;
+  return l;
+}
+template <int N>
+inline constexpr int kMeanShift = 26 + ceil_log2(N);
+template <int N>
+inline constexpr uint64_t kMeanReciprocal =
+    ((uint64_t{1} << kMeanShift<N>)+static_cast<uint64_t>(N) - 1) / static_cast<uint64_t>(N);
+
+template <int A, int N>
+void mean_round_all(const int32_t* sum, int16_t* y) {
+  static_assert(N >= 1 && N <= 1024, "N 2^15 + N / 2 must stay below 2^26");
+  for (int i = 0; i < A; ++i) {
+    const int32_t m = sum[i] >> 31;  // 0, or -1 for a negative sum
+    const uint64_t mag = static_cast<uint64_t>((sum[i] ^ m) - m) + static_cast<uint64_t>(N / 2);
+    const auto q = static_cast<int32_t>((mag * kMeanReciprocal<N>) >> kMeanShift<N>);
+    y[i] = static_cast<int16_t>((q ^ m) - m);
+  }
+}
+
 // G = identity (A x A) in Q14.
 template <int A>
 void identity_q14(int16_t* g) {

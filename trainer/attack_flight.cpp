@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "nn/export.hpp"
 #include "nn/tensor.hpp"
@@ -13,13 +14,13 @@ namespace jezero::trainer {
 BundleAgents BundleAgents::load(const std::filesystem::path& dir, const sim::Scenario& sc) {
   BundleAgents a;
   a.bundle = nn::read_bundle(dir);
-  nn::require_single_networks(a.bundle, dir, "the attacked flights (experiment, train-detector)");
   check_frame_gaps(a.bundle, dir.string(), sc);
-  for (const nn::AgentModel& m : a.bundle.agents) {
-    a.actors.push_back(nn::actor_from_graph(m.graph, a.bundle.arch, m.file));
+  BandActors band = band_actors(a.bundle);
+  a.actors = std::move(band.actors);
+  a.ensembles = std::move(band.ensembles);
+  for (const nn::AgentModel& m : a.bundle.agents)
     a.explainers.emplace_back(nn::actor_head_from_graph(m.graph, m.file),
                               agent_background(a.bundle, m.index));
-  }
   return a;
 }
 

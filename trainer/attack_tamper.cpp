@@ -1,12 +1,17 @@
 #include "trainer/attack_tamper.hpp"
 
+#include <span>
+#include <stdexcept>
+
 #include "nn/frame_input.hpp"
 
 namespace jezero::trainer {
 
-AttackTamper::AttackTamper(std::vector<nn::Actor<float>>& actors, int px, AttackOptions options,
-                           sim::TamperWindow window, std::uint64_t seed)
+AttackTamper::AttackTamper(std::vector<nn::Actor<float>>& actors,
+                           std::vector<std::vector<nn::Actor<float>>>& ensembles, int px,
+                           AttackOptions options, sim::TamperWindow window, std::uint64_t seed)
     : actors_(&actors),
+      ensembles_(&ensembles),
       px_(px),
       options_(options),
       window_(window),
@@ -16,7 +21,10 @@ AttackTamper::AttackTamper(std::vector<nn::Actor<float>>& actors, int px, Attack
       t_(static_cast<std::size_t>(3 * px * px)),
       prev_(t_.size()),
       adv_t_(t_.size()),
-      adv_prev_(t_.size()) {}
+      adv_prev_(t_.size()) {
+  if (!ensembles.empty() && ensembles.size() != actors.size())
+    throw std::invalid_argument("AttackTamper: ensembles must be empty or one list per agent");
+}
 
 void AttackTamper::tamper(const sim::LandingEnv& env, const sim::Observation& truth,
                           sim::Observation& seen) {
@@ -24,15 +32,19 @@ void AttackTamper::tamper(const sim::LandingEnv& env, const sim::Observation& tr
   if (!attacked_last_) return;
   nn::frame_hwc_to_chw(truth.current.ptr<std::uint8_t>(), px_, t_.data());
   nn::frame_hwc_to_chw(truth.previous.ptr<std::uint8_t>(), px_, prev_.data());
-  nn::Actor<float>& actor = actors_->at(static_cast<std::size_t>(env.agent() - 1));
+  const auto k = static_cast<std::size_t>(env.agent() - 1);
+  nn::Actor<float>& actor = actors_->at(k);
+  const std::span<nn::Actor<float>> draws =
+      ensembles_->empty() ? std::span<nn::Actor<float>>{} : std::span(ensembles_->at(k));
   if (controls_) {
     AttackOptions noise = options_;
     noise.method = AttackMethod::kRandomSign;
-    attack_.perturb(actor, t_.data(), prev_.data(), noise, control_rng_, adv_t_.data(),
+    attack_.perturb(actor, draws, t_.data(), prev_.data(), noise, control_rng_, adv_t_.data(),
                     adv_prev_.data());
     control_sum_ += attack_.last_action_shift();
   }
-  attack_.perturb(actor, t_.data(), prev_.data(), options_, rng_, adv_t_.data(), adv_prev_.data());
+  attack_.perturb(actor, draws, t_.data(), prev_.data(), options_, rng_, adv_t_.data(),
+                  adv_prev_.data());
   shift_sum_ += attack_.last_action_shift();
   ++frames_;
   nn::frame_chw_to_hwc(adv_t_.data(), px_, seen.current.ptr<std::uint8_t>());

@@ -15,9 +15,12 @@ namespace jezero::trainer {
 
 class AttackTamper : public sim::CameraTamper {
  public:
-  // actors[k - 1] is agent k (the attacker knows the networks: white box);
-  // they must outlive the tamper.
-  AttackTamper(std::vector<nn::Actor<float>>& actors, int px, AttackOptions options,
+  // actors[k - 1] is agent k and ensembles[k - 1] the draws flown beside it
+  // (empty, or one list per agent, as VisionPolicy takes them): the attack
+  // moves the band's mean action, what flies (the attacker knows every
+  // network: white box). Both must outlive the tamper.
+  AttackTamper(std::vector<nn::Actor<float>>& actors,
+               std::vector<std::vector<nn::Actor<float>>>& ensembles, int px, AttackOptions options,
                sim::TamperWindow window, std::uint64_t seed);
   void tamper(const sim::LandingEnv& env, const sim::Observation& truth,
               sim::Observation& seen) override;
@@ -27,13 +30,15 @@ class AttackTamper : public sim::CameraTamper {
   // With controls on, every attacked pair is also perturbed by random +-eps
   // noise (not shown to the agent) to compare the action shifts.
   void measure_controls(bool on) { controls_ = on; }
-  // Mean |a(x') - a(x)|^2 over the attacked frames so far, and of the control.
+  // Mean |a(x') - a(x)|^2 over the attacked frames so far, and of the
+  // control (a: the band's mean action).
   double mean_action_shift() const { return frames_ > 0 ? shift_sum_ / frames_ : 0.0; }
   double mean_control_shift() const { return frames_ > 0 ? control_sum_ / frames_ : 0.0; }
   int attacked_frames() const { return frames_; }
 
  private:
   std::vector<nn::Actor<float>>* actors_;
+  std::vector<std::vector<nn::Actor<float>>>* ensembles_;
   int px_;
   AttackOptions options_;
   sim::TamperWindow window_;

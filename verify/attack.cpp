@@ -63,15 +63,17 @@ FgsmFrames::FgsmFrames(int px)
       adv_t_(chw_t_.size()),
       adv_prev_(chw_t_.size()) {}
 
-void FgsmFrames::attack(nn::Actor<float>& actor, double eps_255, std::uint64_t seed, int step,
-                        std::uint8_t* frame_t, std::uint8_t* frame_prev) {
+void FgsmFrames::attack(nn::Actor<float>& actor, std::span<nn::Actor<float>> draws, double eps_255,
+                        std::uint64_t seed, int step, std::uint8_t* frame_t,
+                        std::uint8_t* frame_prev) {
   nn::frame_hwc_to_chw(frame_t, px_, chw_t_.data());
   nn::frame_hwc_to_chw(frame_prev, px_, chw_prev_.data());
   trainer::AttackOptions ao;
   ao.method = trainer::AttackMethod::kFgsm;
   ao.eps = eps_255 / 255.0;
   Rng rng(seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(step) + 1);
-  fgsm_.perturb(actor, chw_t_.data(), chw_prev_.data(), ao, rng, adv_t_.data(), adv_prev_.data());
+  fgsm_.perturb(actor, draws, chw_t_.data(), chw_prev_.data(), ao, rng, adv_t_.data(),
+                adv_prev_.data());
   nn::frame_chw_to_hwc(adv_t_.data(), px_, frame_t);
   nn::frame_chw_to_hwc(adv_prev_.data(), px_, frame_prev);
 }

@@ -7,6 +7,7 @@
 // camera's uint8 pair that the calibration and WCET input flights use too
 // (verify/sim_calibration.hpp).
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -42,13 +43,20 @@ void attack_frames(const Attack& a, std::uint64_t episode_seed, int step,
 // uint8 in place (every value within eps of the clean one, in [0, 255]).
 // The gradient's random start is drawn from a stream per (seed, step), so
 // the attacked pair depends only on the actor, the pair, eps, seed and step.
+// On an ensemble band (the actor and the draws flown beside it) the attack
+// moves the mean action the band flies (trainer::FrameAttack's band loss).
 // Reuses its buffers across calls.
 class FgsmFrames {
  public:
   explicit FgsmFrames(int px);
   void attack(nn::Actor<float>& actor, double eps_255, std::uint64_t seed, int step,
-              std::uint8_t* frame_t, std::uint8_t* frame_prev);
-  // |tanh(mu(x')) - tanh(mu(x))|^2 of the last attack (trainer::FrameAttack's).
+              std::uint8_t* frame_t, std::uint8_t* frame_prev) {
+    attack(actor, {}, eps_255, seed, step, frame_t, frame_prev);
+  }
+  void attack(nn::Actor<float>& actor, std::span<nn::Actor<float>> draws, double eps_255,
+              std::uint64_t seed, int step, std::uint8_t* frame_t, std::uint8_t* frame_prev);
+  // |m(x') - m(x)|^2 of the last attack, m the band's mean action
+  // (trainer::FrameAttack's).
   double last_action_shift() const { return fgsm_.last_action_shift(); }
 
  private:

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "common/input_error.hpp"
 #include "common/rng.hpp"
@@ -118,6 +119,7 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
       settings_(settings),
       scaling_(bundle.action_scaling),
       frame_actor_(bundle.arch.image_px),
+      draw_actor_(bundle.arch.image_px),
       fgsm_(bundle.arch.image_px) {
   const shim::FlightConstants& c = lib.constants();
   const int agents = static_cast<int>(bundle.agents.size());
@@ -137,12 +139,14 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
     throw InputError("scenario", "camera.image_px",
                      fmt::format("the bundle expects {} px frames", px));
   for (const nn::DetectorModel& d : bundle.detectors) detectors_.emplace_back(d.graph, d.file);
+  trainer::BandActors band = trainer::band_actors(bundle);
+  actors_ = std::move(band.actors);
+  ensembles_ = std::move(band.ensembles);
   for (const auto& a : bundle.agents) {
     detector_of_.push_back(bundle.detector_index(a.index));
     threshold_.push_back(bundle.detector_threshold(a.index));
     alarm_weight_ = bundle.alarm_average_weight;
     reads_change_ = bundle.detector_reads_change;
-    actors_.push_back(nn::actor_from_graph(a.graph, bundle.arch, a.file));
     heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
     backgrounds_.push_back(a.background);
   }
@@ -204,15 +208,20 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
     copy_frame(env_.observation().current, frame_t_);
     copy_frame(env_.observation().previous, frame_prev_);
     const int agent = env_.agent();
+    nn::Actor<float>& actor = actors_.at(static_cast<std::size_t>(agent - 1));
+    std::vector<nn::Actor<float>>& draws = ensembles_.at(static_cast<std::size_t>(agent - 1));
     if (attack.kind == AttackKind::kFgsm && attack.active())
-      // FGSM on the float actor of the band (white box), rounded back to the
-      // camera's uint8 as the tampered camera of trainer/attack_tamper does.
-      fgsm_.attack(actors_.at(static_cast<std::size_t>(agent - 1)), attack.eps_255, seed,
-                   env_.steps(), frame_t_.data(), frame_prev_.data());
+      // FGSM on the band's float networks (white box): on the mean action
+      // an ensemble flies, rounded back to the camera's uint8 as the
+      // tampered camera of trainer/attack_tamper does.
+      fgsm_.attack(actor, draws, attack.eps_255, seed, env_.steps(), frame_t_.data(),
+                   frame_prev_.data());
     else
       attack_frames(attack, seed, env_.steps(), frame_t_, frame_prev_);
-    frame_actor_.run(actors_.at(static_cast<std::size_t>(agent - 1)), frame_t_.data(),
-                     frame_prev_.data());
+    // The band's action (its draws' mean with the actor's); frame_actor_
+    // keeps the actor's own features, what the float DeepSHAP explains.
+    const Eigen::Vector3d band_action = trainer::mean_action(
+        frame_actor_, draw_actor_, actor, draws, frame_t_.data(), frame_prev_.data());
     const std::int32_t fixed_agent =
         lib_.gnc_step(frame_t_.data(), frame_prev_.data(), altitude_cm(env_.state().p_m.z()),
                       features_q_.data(), actions_q_.data());
@@ -253,7 +262,7 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
     Eigen::Vector3d a_float, a_fixed;
     bool over = false;
     for (int i = 0; i < 3; ++i) {
-      a_float(i) = frame_actor_.action()[i];
+      a_float(i) = band_action(i);
       a_fixed(i) = actions_q_[static_cast<std::size_t>(i)] / action_one;
       const double err = std::abs(a_fixed(i) - a_float(i)) * scale_n[i];
       auto& m = t.thrust_error_max_n[static_cast<std::size_t>(i)];

@@ -98,8 +98,11 @@ class ClosedLoop {
   sim::LandingEnv env_;
   const FlightLibrary& lib_;
   LoopSettings settings_;
-  std::vector<nn::Actor<float>> actors_;
-  std::vector<nn::Mlp<double>> heads_;         // agent k's actor head for DeepSHAP
+  std::vector<nn::Actor<float>> actors_;  // actors_[k - 1]: agent k's own network
+  // [k - 1]: the draws flown beside agent k's network (empty: none); the
+  // float pilot flies their mean action, and FGSM attacks it.
+  std::vector<std::vector<nn::Actor<float>>> ensembles_;
+  std::vector<nn::Mlp<double>> heads_;         // agent k's own network's head, for DeepSHAP
   std::vector<nn::Runner<double>> detectors_;  // [detector_of_[k - 1]] watches agent k
   std::vector<std::size_t> detector_of_;
   std::vector<nn::Background> backgrounds_;  // agent k's DeepSHAP background
@@ -107,7 +110,8 @@ class ClosedLoop {
   double alarm_weight_ = 1.0;  // the bundle's alarm_average_weight
   bool reads_change_ = false;  // the bundle's detector_reads_change
   nn::ActionScaling scaling_;
-  trainer::FrameActor frame_actor_;
+  trainer::FrameActor frame_actor_;  // the band's own network: its features are explained
+  trainer::FrameActor draw_actor_;   // scratch for the draws (trainer::mean_action)
   std::vector<std::uint8_t> frame_t_, frame_prev_;
   FgsmFrames fgsm_;  // what the calibration flights attack with too
   std::vector<std::int16_t> features_q_, actions_q_, shap_q_;

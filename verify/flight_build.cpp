@@ -75,7 +75,6 @@ codegen::Generated generate_into(const std::filesystem::path& bundle_dir, const 
                                  const std::string& scenario_label, const CalibrationSettings& cal,
                                  const std::filesystem::path& generated_dir) {
   const nn::Bundle b = nn::read_bundle(bundle_dir);
-  nn::require_single_networks(b, bundle_dir, "the flight build");
   trainer::check_frame_gaps(b, bundle_dir.string(), sc);
   const codegen::Calibration c = sim_calibration(sc, scenario_label, b, cal);
   codegen::QuantiseOptions qo;

@@ -12,7 +12,6 @@
 
 #include "codegen/float_model.hpp"
 #include "common/progress.hpp"
-#include "nn/export.hpp"
 #include "sim/baseline_controller.hpp"
 #include "sim/landing_env.hpp"
 #include "sim/terrain.hpp"
@@ -25,19 +24,24 @@ namespace {
 
 struct Flyer {
   sim::LandingEnv env;
-  std::vector<nn::Actor<float>> actors;  // actors[k - 1] flies agent k's band
-  trainer::FrameActor run;
+  // actors[k - 1] flies agent k's band, with the draws ensembles[k - 1]
+  // beside it: the band's action is their mean (trainer::mean_action).
+  trainer::BandActors band;
+  trainer::FrameActor run, member;
   FgsmFrames fgsm;
   sim::BaselineController baseline;
 
   Flyer(const sim::Scenario& sc, const nn::Bundle& b)
       : env(sc, std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc))),
+        band(trainer::band_actors(b)),
         run(b.arch.image_px),
+        member(b.arch.image_px),
         fgsm(b.arch.image_px),
-        baseline(sc, env.dynamics()) {
-    for (const auto& a : b.agents) actors.push_back(nn::actor_from_graph(a.graph, b.arch, a.file));
+        baseline(sc, env.dynamics()) {}
+  nn::Actor<float>& actor(int agent) { return band.actors.at(static_cast<std::size_t>(agent - 1)); }
+  std::vector<nn::Actor<float>>& draws(int agent) {
+    return band.ensembles.at(static_cast<std::size_t>(agent - 1));
   }
-  nn::Actor<float>& actor(int agent) { return actors.at(static_cast<std::size_t>(agent - 1)); }
 
   FlightFrame frame(FramePilot pilot, int flight) {
     FlightFrame f;
@@ -51,19 +55,21 @@ struct Flyer {
     return f;
   }
 
-  // The agents fly on what they receive: the camera's pair, or its FGSM.
+  // The agents fly on what they receive: the camera's pair, or its FGSM on
+  // the band's mean action (an ensemble's, when the band has draws).
   void fly_agents(std::uint64_t seed, double eps_255, int flight, std::vector<FlightFrame>& out) {
     env.reset(seed);
     while (!env.done()) {
       FlightFrame f = frame(FramePilot::kAgents, flight);
       if (eps_255 > 0.0) {
-        fgsm.attack(actor(f.agent), eps_255, seed, f.step, f.t.data(), f.prev.data());
+        fgsm.attack(actor(f.agent), draws(f.agent), eps_255, seed, f.step, f.t.data(),
+                    f.prev.data());
         f.eps_255 = eps_255;
       }
-      run.run(actor(f.agent), f.t.data(), f.prev.data());
-      const float* a = run.action();
+      const Eigen::Vector3d a = trainer::mean_action(run, member, actor(f.agent), draws(f.agent),
+                                                     f.t.data(), f.prev.data());
       out.push_back(std::move(f));
-      env.step(Eigen::Vector3d(a[0], a[1], a[2]));
+      env.step(a);
     }
   }
 
@@ -76,7 +82,8 @@ struct Flyer {
       if (!p.eps_255.empty() && f.step % std::max(1, p.attack_every) == 0) {
         FlightFrame a = f;
         a.eps_255 = p.eps_255[static_cast<std::size_t>(attacked++) % p.eps_255.size()];
-        fgsm.attack(actor(a.agent), a.eps_255, seed, a.step, a.t.data(), a.prev.data());
+        fgsm.attack(actor(a.agent), draws(a.agent), a.eps_255, seed, a.step, a.t.data(),
+                    a.prev.data());
         out.push_back(std::move(f));
         out.push_back(std::move(a));
       } else {

@@ -37,10 +37,11 @@ struct FlightFrame {
 };
 
 // Every initial state is flown three times:
-//  1. by the float agents (as `jezero eval` and the closed loop fly them), clean;
-//  2. by the same agents under FGSM on every step through the band's actor
-//     at eps_255[state mod n], flying on the attacked pair (as an attacked
-//     episode of `jezero verify` does);
+//  1. by the float agents (as `jezero eval` and the closed loop fly them:
+//     an ensemble band flies its networks' mean action), clean;
+//  2. by the same agents under FGSM on every step through the band's
+//     networks (on their mean action) at eps_255[state mod n], flying on
+//     the attacked pair (as an attacked episode of `jezero verify` does);
 //  3. by the baseline controller, for the envelope the agents do not reach:
 //     every step's pair recorded clean, and every attack_every-th step also
 //     attacked by FGSM (eps cycling over the steps; the baseline flies on the

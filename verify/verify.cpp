@@ -18,7 +18,6 @@ VerifyOutcome verify_library(const VerifyOptions& o, const FlightBuild& build,
                              const MpiWorld& world) {
   const sim::Scenario sc = sim::load_scenario(o.scenario);
   const nn::Bundle bundle = nn::read_bundle(o.bundle);
-  nn::require_single_networks(bundle, o.bundle, "jezero verify");
   if (!bundle.scenario_sha256.empty() && bundle.scenario_sha256 != sc.sha256 && world.root())
     spdlog::warn("{} was trained on scenario sha256 {}, verifying it on {} ({})", o.bundle.string(),
                  bundle.scenario_sha256.substr(0, 12), o.scenario.string(),

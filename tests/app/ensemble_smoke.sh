@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # End to end: `jezero ensemble` puts a second bundle's agent 2 beside a
 # first one's, evaluates the new bundle and records its figures; `jezero eval`
-# flies the bundle it wrote to the same figures; the commands that compile
-# one network per agent refuse it by the manifest's field; and a bad --add
-# leaves nothing behind. KEEP=1 keeps the folder.
+# flies the bundle it wrote to the same figures; the attacked flights of
+# `jezero train-detector` and `experiment` fly and attack it (they refused it
+# until they flew the mean); the code generator emits every draw and their
+# mean; and a bad --add leaves nothing behind.
+# KEEP=1 keeps the folder.
 source "$(dirname "$0")/smoke_lib.sh"
 
 scenario_copy seed1.toml
@@ -38,12 +40,44 @@ assert abs(fig["fuel_used_kg_mean"] - ev["agents"]["all"]["fuel_used_kg"]["mean"
 assert m["training"]["evaluation"]["first_seed"] == 4000000
 print("ensemble written, its figures reproduced by jezero eval:", ev["agents"]["outcomes"])
 PY
-# One network per agent: the code generator names the ensemble.
-if "$jezero" codegen "$work/ens" --out "$work/gen" --scenario "$work/configs/seed1.toml" > "$work/codegen.log" 2>&1; then
-  echo "codegen took an ensemble"; exit 1
-fi
-grep -q "agents\[1\].ensemble" "$work/codegen.log" || { cat "$work/codegen.log"; exit 1; }
-grep -q "ensemble of 2 networks" "$work/codegen.log"
+# The attacked flights take the ensemble (its bands fly and are attacked as
+# their mean): on short episodes and few flights, the SHAP data set and
+# detector of `train-detector` (the bundle it exports keeps the draws) and
+# `experiment table6`.
+sed -e 's/^max_time_s = .*/max_time_s = 12.0/' \
+    -e 's/^max_epochs = .*/max_epochs = 3/' \
+    -e 's/^clean_samples = .*/clean_samples = 24/' \
+    -e 's/^attacked_per_eps = .*/attacked_per_eps = 6/' \
+    -e 's/^eps_255 = .*/eps_255 = [5.0, 20.0]/' \
+    -e 's/^flights_per_chunk = .*/flights_per_chunk = 2/' \
+    -e 's/^experiment_episodes = .*/experiment_episodes = 1/' \
+    -e 's/^benign_episodes = .*/benign_episodes = 1/' \
+    "$work/configs/seed1.toml" > "$work/configs/attack.toml"
+cp -r "$work/ens" "$work/ens-detector"
+"$jezero" train-detector "$work/ens-detector" --scenario "$work/configs/attack.toml" \
+  --data "$work/data" > "$work/train_detector.log" 2>&1 || { tail -30 "$work/train_detector.log"; exit 1; }
+[ -s "$work/data/dataset.bin" ] || { echo "no data set of the ensemble"; exit 1; }
+grep -q '"samples": 36' "$work/data/dataset.json" || { cat "$work/data/dataset.json"; exit 1; }
+python3 - "$work" <<'PY'
+import json, sys
+w = sys.argv[1]
+m = json.load(open(f"{w}/ens-detector/manifest.json"))
+assert [a["ensemble"] for a in m["agents"]] == [[], ["agent2_draw2.onnx"], []], m["agents"]
+assert "detector_test_accuracy" in m["training"]["evaluation"], m["training"]["evaluation"]
+print("train-detector flew and attacked the ensemble; its bundle keeps the draws")
+PY
+"$jezero" experiment table6 "$work/ens" --scenario "$work/configs/attack.toml" --navigation-flights 2 \
+  --out "$work/t6" > "$work/table6.log" 2>&1 || { tail -30 "$work/table6.log"; exit 1; }
+python3 -c "import json,sys; t=json.load(open(sys.argv[1])); assert len(t['rows']) == 2, t['rows']" \
+  "$work/t6/table6.json"
+# The code generator emits each draw and the band's mean (synthetic
+# calibration: the flights are the verifier's business).
+"$jezero" codegen "$work/ens" --calibration synthetic --frames 8 --out "$work/gen" \
+  > "$work/codegen.log" 2>&1 || { tail -30 "$work/codegen.log"; exit 1; }
+[ -s "$work/gen/jezero_agent2_draw1.cpp" ] || { ls "$work/gen"; exit 1; }
+[ ! -e "$work/gen/jezero_agent1_draw1.cpp" ] || { echo "agent 1 has no draws"; exit 1; }
+grep -q "target::mean_round_all<kActions, 2>" "$work/gen/jezero_flight.cpp"
+grep -q "Agent 2 is an ensemble of 2 networks" "$work/gen/report.md"
 # A draw that is the base's own network: refused before anything is written.
 if "$jezero" ensemble "$work/run1/bundle" --add "2:$work/run1/bundle" --out "$work/same" \
   --scenario "$work/configs/seed1.toml" --episodes 2 > "$work/same.log" 2>&1; then

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <type_traits>
 #include <vector>
 
 #include "codegen/quantise.hpp"
@@ -178,6 +179,43 @@ TEST(Primitives, DivisionOfFixedLatency) {
     ASSERT_EQ(static_cast<std::uint64_t>(t::div_q14(num, den)),
               std::min<std::uint64_t>(num / den, 16384))
         << num << " / " << den;
+  }
+}
+
+// The ensemble mean: by hand at the ties, then every sum of N int16 values
+// for N = 2, 3 and 4 against the reference's.
+TEST(Primitives, EnsembleMeanRoundsToNearestTiesAwayFromZero) {
+  const std::int32_t sums[] = {3, -3, 1, -1, 5, -5, 0, 2 * -32768, 2 * 32767};
+  std::int16_t y[9];
+  t::mean_round_all<9, 2>(sums, y);
+  const std::int16_t want[] = {2, -2, 1, -1, 3, -3, 0, -32768, 32767};
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(y[i], want[i]) << sums[i] << " / 2";
+  const std::int32_t thirds[] = {4, 5, -4, -5, 3 * -32768};
+  std::int16_t y3[5];
+  t::mean_round_all<5, 3>(thirds, y3);
+  EXPECT_EQ(y3[0], 1);
+  EXPECT_EQ(y3[1], 2);
+  EXPECT_EQ(y3[2], -1);
+  EXPECT_EQ(y3[3], -2);
+  EXPECT_EQ(y3[4], -32768);
+  const auto every_sum = [](auto n_tag) {
+    constexpr int N = decltype(n_tag)::value;
+    for (std::int32_t s = N * -32768; s <= N * 32767; ++s) {
+      std::int16_t v = 0;
+      t::mean_round_all<1, N>(&s, &v);
+      ASSERT_EQ(v, ref::mean_round(s, N)) << s << " / " << N;
+    }
+  };
+  every_sum(std::integral_constant<int, 2>{});
+  every_sum(std::integral_constant<int, 3>{});
+  every_sum(std::integral_constant<int, 4>{});
+  every_sum(std::integral_constant<int, 5>{});
+  every_sum(std::integral_constant<int, 7>{});
+  // The largest N: the reciprocal is exact up to the largest sum.
+  for (const std::int32_t s : {1024 * 32767, 1024 * -32768, 1024 * 32767 - 512, 512, -512, 511}) {
+    std::int16_t v = 0;
+    t::mean_round_all<1, 1024>(&s, &v);
+    EXPECT_EQ(v, ref::mean_round(s, 1024)) << s;
   }
 }
 

@@ -176,23 +176,6 @@ TEST_F(BundleTest, EnsembleFaultsAreNamed) {
   EXPECT_FALSE(read_bundle(dir_).has_ensemble());
 }
 
-TEST_F(BundleTest, SingleNetworkCommandsNameTheEnsemble) {
-  Bundle b = bundle_;
-  EXPECT_NO_THROW(require_single_networks(b, dir_, "jezero codegen"));
-  b.agents[2].ensemble = {{"agent3_draw2.onnx", bundle_.agents[0].graph}};
-  try {
-    require_single_networks(b, dir_, "the code generator");
-    FAIL() << "an ensemble passed";
-  } catch (const InputError& e) {
-    const std::string w = e.what();
-    EXPECT_NE(w.find("manifest.json"), std::string::npos) << w;
-    EXPECT_NE(w.find("agents[2].ensemble"), std::string::npos) << w;
-    EXPECT_NE(w.find("ensemble of 2 networks, and ensembles are not built into the code generator"),
-              std::string::npos)
-        << w;
-  }
-}
-
 TEST_F(BundleTest, FormatThreeReadsItsOneDetector) {
   set_manifest(with_format(manifest(), 3));
   const Bundle b = read_bundle(dir_);

@@ -1,18 +1,25 @@
 // The SHAP explainer, the data set file, the detector's training, metrics
-// and export (trainer/shap_*.hpp, trainer/detector_training.hpp).
+// and export (trainer/shap_*.hpp, trainer/detector_training.hpp), and the
+// bundle's agents as the attacked flights load them (trainer/attack_flight.hpp).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <vector>
 
 #include "common/input_error.hpp"
 #include "common/rng.hpp"
 #include "nn/bundle.hpp"
 #include "nn/deepshap.hpp"
 #include "nn/export.hpp"
+#include "sim/landing_env.hpp"
+#include "sim/scenario.hpp"
+#include "sim/terrain.hpp"
 #include "trainer/attack_flight.hpp"
+#include "trainer/attack_tamper.hpp"
 #include "trainer/detector_training.hpp"
 #include "trainer/shap_dataset.hpp"
 #include "trainer/shap_explainer.hpp"
@@ -334,6 +341,79 @@ TEST(DetectorExport, ReplacesTheBundlesDetectorWhole) {
   EXPECT_DOUBLE_EQ(r.training.evaluation.at("detector_test_accuracy"), 0.5);
   EXPECT_FALSE(std::filesystem::exists(dir.string() + ".new"));
   EXPECT_FALSE(std::filesystem::exists(dir.string() + ".old"));
+}
+
+// An ensemble bundle loads for the attacked flights (experiment,
+// train-detector): each agent's draws beside its own network, DeepSHAP on the
+// own network's head; the band flies and is attacked as their mean, in the
+// loop with the detector.
+TEST(BundleAgents, LoadsAnEnsembleAndFliesItAttacked) {
+  const sim::Scenario sc =
+      sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
+  nn::ArchSpec arch = bundle_arch();
+  arch.image_px = sc.camera.image_px;
+  const auto dir = temp_dir("bundle_agents_ensemble") / "bundle";
+  const std::vector<int> gaps(sc.episode.frame_gap_steps.begin(), sc.episode.frame_gap_steps.end());
+  nn::Bundle b = nn::make_random_bundle(arch, 7, 3, 8, gaps);
+  const nn::Bundle other = nn::make_random_bundle(arch, 8, 3, 8, gaps);
+  b.agents[0].ensemble = {{"agent1_draw2.onnx", other.agents[0].graph}};
+  b.agents[1].ensemble = {{"agent2_draw2.onnx", other.agents[1].graph}};
+  nn::write_bundle(dir, b);
+  BundleAgents a = BundleAgents::load(dir, sc);
+  ASSERT_EQ(a.actors.size(), 3u);
+  ASSERT_EQ(a.ensembles.size(), 3u);
+  EXPECT_EQ(a.ensembles[0].size(), 1u);
+  EXPECT_EQ(a.ensembles[1].size(), 1u);
+  EXPECT_TRUE(a.ensembles[2].empty());
+  // The draw is the other bundle's network, the actor and the explainer the
+  // bundle's own.
+  const std::size_t n = static_cast<std::size_t>(3 * arch.image_px * arch.image_px);
+  std::vector<float> t(n), prev(n);
+  Rng rng(3);
+  for (std::size_t i = 0; i < n; ++i) {
+    t[i] = static_cast<float>(rng.uniform());
+    prev[i] = static_cast<float>(rng.uniform());
+  }
+  const auto act = [&](nn::Actor<float>& actor, std::vector<float>* features = nullptr) {
+    std::vector<float> f(static_cast<std::size_t>(arch.extractor_dense.back())), out(3);
+    actor.act(t.data(), prev.data(), f.data(), out.data());
+    if (features != nullptr) *features = f;
+    return out;
+  };
+  nn::Actor<float> own = nn::actor_from_graph(b.agents[1].graph, arch, "own");
+  nn::Actor<float> draw = nn::actor_from_graph(other.agents[1].graph, arch, "draw");
+  std::vector<float> features;
+  EXPECT_EQ(act(a.actors[1]), act(own, &features));
+  EXPECT_EQ(act(a.ensembles[1][0]), act(draw));
+  EXPECT_NE(act(a.ensembles[1][0]), act(own));
+  ShapExplainer expected(nn::actor_head_from_graph(b.agents[1].graph, "own"),
+                         b.agents[1].background);
+  const nn::Mat<float> want = expected.explain(features.data());
+  EXPECT_EQ(a.explainers[1].explain(features.data()), want);
+
+  // Attacked from the first step, with the detector judging every frame.
+  sim::LandingEnv env(sc, std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc)));
+  VisionPolicy policy(a.actors, sc.camera.image_px, a.ensembles);
+  DetectorMonitor monitor(a.bundle);
+  AttackOptions ao;
+  ao.eps = 10.0 / 255.0;
+  AttackTamper tamper(a.actors, a.ensembles, sc.camera.image_px, ao, {0, 3}, 5);
+  tamper.measure_controls(true);
+  LoopOptions lo;
+  lo.tamper = &tamper;
+  lo.window = {0, 3};
+  lo.monitor = &monitor;
+  lo.stop_at_step = 4;
+  const LoopResult r = fly_in_loop(env, 11, a, policy, lo);
+  ASSERT_EQ(r.frames.size(), 4u);
+  EXPECT_EQ(r.frames[0].agent, 1);  // the first band, an ensemble here
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    EXPECT_EQ(r.frames[i].attacked, i < 3) << i;
+    EXPECT_GE(r.frames[i].p_attack, 0.0) << i;
+    EXPECT_LE(r.frames[i].p_attack, 1.0) << i;
+  }
+  EXPECT_EQ(tamper.attacked_frames(), 3);
+  EXPECT_GT(tamper.mean_action_shift(), 0.0);
 }
 
 // The in-loop monitor asks the agent's own detector, or the one shared.

@@ -1,7 +1,7 @@
 # verifier tests: the parts on hand-made inputs (GoogleTest), then the CLI end
 # to end on the tiny fixture with short episodes: one rank, two ranks under
 # mpirun (same report.json, byte for byte), a failing criterion, the pipeline.
-jezero_test(test_verify test_verify.cpp)
+jezero_test(test_verify test_verify.cpp test_ensemble_flight_code.cpp)
 target_link_libraries(test_verify PRIVATE jezero_verify jezero_generated_tiny)
 
 set(verify_work ${CMAKE_CURRENT_BINARY_DIR}/work)
@@ -34,3 +34,10 @@ set_tests_properties(pipeline_tiny PROPERTIES LABELS "unit;cli;verify"
 # The calibration and WCET-input flights (tiny fixture, 6 s episodes).
 jezero_test(test_flight_frames test_flight_frames.cpp)
 target_link_libraries(test_flight_frames PRIVATE jezero_verify)
+
+# The same on a tiny ensemble (agent 1 the mean of two networks).
+add_test(NAME pipeline_tiny_ensemble
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_tiny_ensemble.sh $<TARGET_FILE:jezero>
+                 ${PROJECT_SOURCE_DIR} ${verify_work})
+set_tests_properties(pipeline_tiny_ensemble PROPERTIES LABELS "unit;cli;verify"
+                     FIXTURES_REQUIRED verify_tiny)

@@ -1,8 +1,9 @@
 // The flights the calibration and the WCET inputs come from, on the tiny
-// fixture with 6 s episodes: the FGSM step on uint8 pairs, the seed plan,
-// what each of the three flights per initial state records, determinism,
-// and the calibration's choice (every calibrated maximum is the maximum over
-// all flown pairs).
+// fixture with 6 s episodes: the FGSM step on uint8 pairs (also on an
+// ensemble band's mean action), the seed plan, what each of the three
+// flights per initial state records, determinism, an ensemble bundle flown
+// and attacked as its mean, and the calibration's choice (every calibrated
+// maximum is the maximum over all flown pairs).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,12 +13,16 @@
 #include <vector>
 
 #include "codegen/float_model.hpp"
+#include "common/rng.hpp"
 #include "nn/bundle.hpp"
 #include "nn/export.hpp"
+#include "sim/baseline_controller.hpp"
 #include "sim/landing_env.hpp"
 #include "sim/scenario.hpp"
 #include "sim/terrain.hpp"
+#include "trainer/vision_policy.hpp"
 #include "verify/attack.hpp"
+#include "verify/camera_frame.hpp"
 #include "verify/sim_calibration.hpp"
 
 namespace jezero::verify {
@@ -78,6 +83,136 @@ TEST(FgsmFrames, MovesEveryValueByEpsOrClipsAndIsDeterministic) {
   other.attack(actor, 10.0, 42, 3, bt.data(), bp.data());
   EXPECT_EQ(at, bt);
   EXPECT_EQ(ap, bp);
+}
+
+// The tiny fixture's agent `k` (1-based) with the same agent of two other
+// random bundles of its shapes as its draws: an ensemble band.
+struct Band {
+  nn::Actor<float> actor;
+  std::vector<nn::Actor<float>> draws;
+};
+Band band_of(const nn::Bundle& b, int k) {
+  const auto i = static_cast<std::size_t>(k - 1);
+  Band out{nn::actor_from_graph(b.agents[i].graph, b.arch, b.agents[i].file), {}};
+  for (std::uint64_t seed : {2, 3}) {
+    const nn::Bundle other = nn::make_random_bundle(b.arch, seed);
+    out.draws.push_back(nn::actor_from_graph(other.agents[i].graph, b.arch, "draw"));
+  }
+  return out;
+}
+
+double shift(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).squaredNorm(); }
+
+// FGSM on an ensemble band moves the mean action the band flies more than
+// sign noise of the same eps; with no draws it is the single-actor call, and
+// with a draw that is a copy of the actor it attacks as the actor alone.
+TEST(FgsmFrames, OnABandMovesTheMeanActionItFlies) {
+  const nn::Bundle b = tiny();
+  const int px = b.arch.image_px;
+  Band band = band_of(b, 2);
+  std::vector<nn::Actor<float>> copy{band.actor};
+  trainer::FrameActor run(px), member(px);
+  FgsmFrames fgsm(px);
+  const Attack noise{AttackKind::kSignNoise, 10.0};
+  Rng rng(8);
+  double attacked = 0, noisy = 0;
+  for (int step = 0; step < 8; ++step) {
+    std::vector<std::uint8_t> t(static_cast<std::size_t>(3 * px * px)), p(t.size());
+    for (auto& v : t) v = static_cast<std::uint8_t>(rng.next() & 0xFF);
+    for (auto& v : p) v = static_cast<std::uint8_t>(rng.next() & 0xFF);
+    const auto mean = [&](const std::vector<std::uint8_t>& ft,
+                          const std::vector<std::uint8_t>& fp) {
+      return trainer::mean_action(run, member, band.actor, band.draws, ft.data(), fp.data());
+    };
+    const Eigen::Vector3d clean = mean(t, p);
+    auto at = t, ap = p;
+    fgsm.attack(band.actor, band.draws, 10.0, 42, step, at.data(), ap.data());
+    expect_within_eps(t, at, 10);
+    expect_within_eps(p, ap, 10);
+    attacked += shift(mean(at, ap), clean);
+    auto nt = t, np = p;
+    attack_frames(noise, 42, step, nt, np);
+    noisy += shift(mean(nt, np), clean);
+
+    auto st = t, sp = p, et = t, ep = p, ct = t, cp = p;
+    fgsm.attack(band.actor, 10.0, 42, step, st.data(), sp.data());
+    const double alone = fgsm.last_action_shift();
+    fgsm.attack(band.actor, {}, 10.0, 42, step, et.data(), ep.data());
+    EXPECT_EQ(et, st) << step;
+    EXPECT_EQ(ep, sp) << step;
+    fgsm.attack(band.actor, copy, 10.0, 42, step, ct.data(), cp.data());
+    EXPECT_EQ(ct, st) << step;
+    EXPECT_EQ(cp, sp) << step;
+    EXPECT_EQ(fgsm.last_action_shift(), alone) << step;  // (a + a) / 2 is a, exactly
+  }
+  EXPECT_GT(attacked, 2.0 * noisy) << "fgsm " << attacked << " sign noise " << noisy;
+}
+
+// An ensemble bundle's flights fly its bands' mean actions and are attacked
+// through them: replayed here step by step, the agents' flights (clean and
+// under FGSM) and the baseline's attacked copies are those of the mean.
+TEST(FlyFrames, AnEnsembleFliesAndIsAttackedAsItsMean) {
+  const nn::Bundle b = tiny();
+  const sim::Scenario sc = short_scenario();
+  FlightPlan plan;
+  plan.initial_states = 1;
+  plan.seed = 1000;
+  plan.eps_255 = {10.0};
+  nn::Bundle ens = b;
+  std::vector<Band> bands;
+  for (int k = 1; k <= 3; ++k) {
+    bands.push_back(band_of(b, k));
+    for (std::uint64_t seed : {2, 3}) {
+      const nn::Bundle other = nn::make_random_bundle(b.arch, seed);
+      ens.agents[static_cast<std::size_t>(k - 1)].ensemble.push_back(
+          {"agent" + std::to_string(k) + "_draw" + std::to_string(seed) + ".onnx",
+           other.agents[static_cast<std::size_t>(k - 1)].graph});
+    }
+  }
+  const std::vector<FlightFrame> got = fly_frames(sc, ens, plan);
+  const std::vector<FlightFrame> single = fly_frames(sc, b, plan);
+  ASSERT_FALSE(got.empty());
+
+  const std::uint64_t seed = flight_frame_seed(1000, 0);
+  const int px = b.arch.image_px;
+  sim::LandingEnv env(sc, std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc)));
+  trainer::FrameActor run(px), member(px);
+  FgsmFrames fgsm(px);
+  const sim::BaselineController baseline(sc, env.dynamics());
+  for (int flight = 0; flight < 3; ++flight) {
+    std::vector<const FlightFrame*> frames;
+    for (const FlightFrame& f : got)
+      if (f.flight == flight) frames.push_back(&f);
+    ASSERT_FALSE(frames.empty()) << flight;
+    env.reset(seed);
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const FlightFrame& f = *frames[i];
+      Band& band = bands.at(static_cast<std::size_t>(f.agent - 1));
+      std::vector<std::uint8_t> t, p;
+      copy_frame(env.observation().current, t);
+      copy_frame(env.observation().previous, p);
+      ASSERT_EQ(f.agent, env.agent());
+      if (flight == 2) {  // the baseline: the camera's pair, then its FGSM copy
+        if (f.eps_255 > 0.0)
+          fgsm.attack(band.actor, band.draws, f.eps_255, seed, f.step, t.data(), p.data());
+        ASSERT_EQ(f.t, t) << "baseline step " << f.step << ", eps " << f.eps_255;
+        ASSERT_EQ(f.prev, p) << "baseline step " << f.step << ", eps " << f.eps_255;
+        if (i + 1 < frames.size() && frames[i + 1]->step == f.step) continue;  // its copy next
+        env.step(baseline.action(env.state(), env.v0_mps()));
+        continue;
+      }
+      ASSERT_EQ(f.eps_255, flight == 1 ? 10.0 : 0.0);
+      if (flight == 1) fgsm.attack(band.actor, band.draws, 10.0, seed, f.step, t.data(), p.data());
+      ASSERT_EQ(f.t, t) << "flight " << flight << " step " << f.step;
+      ASSERT_EQ(f.prev, p) << "flight " << flight << " step " << f.step;
+      env.step(trainer::mean_action(run, member, band.actor, band.draws, t.data(), p.data()));
+    }
+    ASSERT_TRUE(env.done()) << flight;
+  }
+  bool differs = got.size() != single.size();  // from the single networks' flights
+  for (std::size_t i = 0; i < std::min(got.size(), single.size()) && !differs; ++i)
+    differs = got[i].t != single[i].t;
+  EXPECT_TRUE(differs) << "the draws changed no flight";
 }
 
 TEST(FlyFrames, ThreeFlightsPerStateAsPlannedAndDeterministic) {

@@ -1,19 +1,29 @@
 // The verifier's parts on hand-made inputs: the stand-in attack, the
-// campaign plan and its split, the report's aggregates and criteria, and the
+// campaign plan and its split, the report's aggregates and criteria, the
 // flight library built from the golden tiny-fixture sources, which must give
-// the bits of the same sources linked statically.
+// the bits of the same sources linked statically, and the closed loop's
+// float pilot on an ensemble bundle.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "common/rng.hpp"
 #include "jezero_flight.hpp"
+#include "nn/bundle.hpp"
+#include "sim/landing_env.hpp"
+#include "sim/scenario.hpp"
+#include "sim/terrain.hpp"
+#include "trainer/vision_policy.hpp"
 #include "verify/attack.hpp"
+#include "verify/camera_frame.hpp"
 #include "verify/campaign.hpp"
+#include "verify/closed_loop.hpp"
 #include "verify/flight_library.hpp"
 #include "verify/report.hpp"
 
@@ -194,17 +204,33 @@ TEST(EpisodeResult, JsonRoundTripIsExact) {
 }
 
 // The golden tiny-fixture sources built by the verifier and loaded with
-// dlopen give the same outputs as the same sources linked into this test.
+// dlopen, once per test process (a build takes seconds); removed at exit.
+const FlightLibrary& golden_library() {
+  struct Built {
+    std::filesystem::path work =
+        std::filesystem::temp_directory_path() / ("jezero_verify_lib_" + std::to_string(getpid()));
+    std::unique_ptr<FlightLibrary> lib;
+    Built() {
+      std::filesystem::remove_all(work);
+      std::filesystem::create_directories(work);
+      compile_flight_library(std::string(JEZERO_SOURCE_DIR) + "/tests/codegen/golden/tiny-random",
+                             work / "flight.so", CompileOptions{});
+      lib = std::make_unique<FlightLibrary>(work / "flight.so");
+    }
+    ~Built() {
+      lib.reset();
+      std::filesystem::remove_all(work);
+    }
+  };
+  static const Built built;
+  return *built.lib;
+}
+
+// The golden library gives the same outputs as the same sources linked into
+// this test.
 TEST(FlightLibrary, DlopenedGoldenMatchesStaticBuild) {
   namespace gen = jezero::generated;
-  const std::filesystem::path work =
-      std::filesystem::temp_directory_path() / ("jezero_verify_lib_" + std::to_string(getpid()));
-  std::filesystem::remove_all(work);
-  std::filesystem::create_directories(work);
-  CompileOptions co;
-  compile_flight_library(std::string(JEZERO_SOURCE_DIR) + "/tests/codegen/golden/tiny-random",
-                         work / "flight.so", co);
-  const FlightLibrary lib(work / "flight.so");
+  const FlightLibrary& lib = golden_library();
   const shim::FlightConstants& c = lib.constants();
   EXPECT_EQ(c.frame_bytes, gen::kFrameBytes);
   EXPECT_EQ(c.features, gen::kFeatures);
@@ -242,7 +268,81 @@ TEST(FlightLibrary, DlopenedGoldenMatchesStaticBuild) {
     EXPECT_EQ(at1, at2);
     std::copy(s1, s1 + gen::kActions * gen::kFeatures, before);
   }
-  std::filesystem::remove_all(work);
+}
+
+// The tiny fixture with every agent flown beside `draws` other networks:
+// copies of its own (copies = true) or the same agent of random bundles.
+nn::Bundle tiny_ensemble(bool copies) {
+  nn::Bundle b = nn::read_bundle(std::string(JEZERO_SOURCE_DIR) + "/models/fixtures/tiny-random");
+  for (std::size_t k = 0; k < b.agents.size(); ++k) {
+    const nn::Graph g =
+        copies ? b.agents[k].graph : nn::make_random_bundle(b.arch, 5).agents[k].graph;
+    b.agents[k].ensemble = {{"agent" + std::to_string(k + 1) + "_draw2.onnx", g}};
+  }
+  return b;
+}
+
+// The float pilot flies the band's mean action and FGSM attacks it, DeepSHAP
+// on the own network's features: the mean of a network and its copy flies
+// as that network, bit for bit, and a float flight of other draws is the
+// mean's, replayed here step by step.
+TEST(ClosedLoop, FloatPilotFliesAndAttacksTheEnsembleMean) {
+  sim::Scenario sc = sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
+  sc.episode.max_time_s = 6.0;  // 30 steps
+  auto terrain = std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc));
+  const FlightLibrary& lib = golden_library();
+  LoopSettings ls;
+  ls.thrust_error_bound_n = 80.0;
+  const nn::Bundle single =
+      nn::read_bundle(std::string(JEZERO_SOURCE_DIR) + "/models/fixtures/tiny-random");
+  const nn::Bundle copies = tiny_ensemble(true), other = tiny_ensemble(false);
+  ClosedLoop one(sc, terrain, single, "single", lib, ls),
+      twins(sc, terrain, copies, "copies", lib, ls), band(sc, terrain, other, "other", lib, ls);
+  const std::uint64_t seed = 2000000;
+  const Attack fgsm{AttackKind::kFgsm, 10.0};
+  for (const Attack& a : {Attack{}, fgsm})
+    for (const Pilot p : {Pilot::kFloat, Pilot::kFixed})
+      EXPECT_EQ(twins.fly(0, seed, p, a).to_json(), one.fly(0, seed, p, a).to_json())
+          << to_string(a.kind) << ", " << to_string(p);
+
+  trainer::BandActors actors = trainer::band_actors(other);
+  trainer::FrameActor run(other.arch.image_px), member(other.arch.image_px);
+  FgsmFrames attack(other.arch.image_px);
+  for (const Attack& a : {Attack{}, fgsm}) {
+    const EpisodeResult r = band.fly(0, seed, Pilot::kFloat, a);
+    EXPECT_NE(r.to_json(), one.fly(0, seed, Pilot::kFloat, a).to_json()) << to_string(a.kind);
+    sim::LandingEnv env(sc, terrain);
+    env.reset(seed);
+    const double mass_kg = env.state().mass_kg;
+    std::vector<std::uint8_t> t, prev;
+    while (!env.done()) {
+      copy_frame(env.observation().current, t);
+      copy_frame(env.observation().previous, prev);
+      const auto k = static_cast<std::size_t>(env.agent() - 1);
+      if (a.kind == AttackKind::kFgsm)
+        attack.attack(actors.actors[k], actors.ensembles[k], a.eps_255, seed, env.steps(), t.data(),
+                      prev.data());
+      env.step(trainer::mean_action(run, member, actors.actors[k], actors.ensembles[k], t.data(),
+                                    prev.data()));
+    }
+    EXPECT_EQ(r.tally.steps, env.steps()) << to_string(a.kind);
+    EXPECT_EQ(r.time_s, env.state().time_s) << to_string(a.kind);
+    EXPECT_EQ(r.fuel_kg, mass_kg - env.state().mass_kg) << to_string(a.kind);
+  }
+  // Flown by the fixed pilot (the single networks' library), the clean
+  // descent is the single bundle's: the float detector judges the own
+  // networks' features alike, while the float action, the draws' mean, is
+  // another.
+  const EpisodeResult fixed = band.fly(0, seed, Pilot::kFixed, Attack{}),
+                      fixed_one = one.fly(0, seed, Pilot::kFixed, Attack{});
+  EXPECT_EQ(fixed.time_s, fixed_one.time_s);
+  EXPECT_EQ(fixed.fuel_kg, fixed_one.fuel_kg);
+  ASSERT_GT(fixed.tally.detector_steps, 0);
+  EXPECT_EQ(fixed.tally.detector_steps, fixed_one.tally.detector_steps);
+  EXPECT_EQ(fixed.tally.detector_agree, fixed_one.tally.detector_agree);
+  EXPECT_EQ(fixed.tally.float_flags, fixed_one.tally.float_flags);
+  EXPECT_EQ(fixed.tally.p_attack_error_max, fixed_one.tally.p_attack_error_max);
+  EXPECT_NE(fixed.tally.thrust_error_sum_n, fixed_one.tally.thrust_error_sum_n);
 }
 
 TEST(FlightLibrary, CompileErrorNamesTheCommand) {
