@@ -398,14 +398,16 @@ std::string agent_file(const QFlight& q, const QAgent& a, const ArenaPlan& g, co
   return s;
 }
 
-// A draw of agent a's ensemble: its networks' arrays, `agentK_drawD_extract`
-// and `agentK_drawD_head` (the head without DeepSHAP's wide trace: only
+// A draw of agent a's ensemble: its networks' arrays, `agentK_drawN_extract`
+// and `agentK_drawN_head` (the head without DeepSHAP's wide trace: only
 // the agent's own network is explained).
 std::string draw_file(const QFlight& q, const QAgent& a, std::size_t d, const ArenaPlan& g,
                       std::int64_t& rom) {
   const QNetwork& n = a.draws[d];
-  const std::string fn = fmt::format("agent{}_draw{}", a.index, d + 1);
-  const std::string P = fmt::format("kA{}D{}", a.index, d + 1);
+  // Numbered as the bundle names the files (agentK_drawN.onnx): draw 1 is
+  // the agent's own network, so its ensemble's start at 2.
+  const std::string fn = fmt::format("agent{}_draw{}", a.index, d + 2);
+  const std::string P = fmt::format("kA{}D{}", a.index, d + 2);
   std::string s =
       banner(q, fmt::format("Agent {}, draw {} of its ensemble of {}: extractor and actor head.",
                             a.index, d + 2, a.networks()));
@@ -621,7 +623,7 @@ std::string internal_header(const QFlight& q) {
         "                 int16_t* shap);\n",
         a.index);
   for (const QAgent& a : q.agents)
-    for (std::size_t d = 1; d <= a.draws.size(); ++d)
+    for (std::size_t d = 2; d <= a.draws.size() + 1; ++d)
       s += fmt::format(
           "void agent{0}_draw{1}_extract(const uint8_t* frame_t, const uint8_t* frame_prev,\n"
           "                     int16_t* arena, int32_t* wide, int16_t* features);\n"
@@ -712,7 +714,7 @@ std::string flight_file(const QFlight& q, const Emitted& e) {
             "draw_features);\n"
             "      agent{0}_draw{1}_head(draw_features, trace);\n"
             "      for (int i = 0; i < kActions; ++i) g_gnc_action_sum[i] += trace[{2} + i];\n",
-            a.index, d + 1, offset);
+            a.index, d + 2, offset);
       }
       s +=
           fmt::format("      target::mean_round_all<kActions, {}>(g_gnc_action_sum, trace + {});\n",
@@ -787,7 +789,7 @@ Emitted emit(const QFlight& q) {
         agent_file(q, a, e.gnc, e.monitor, rom);
     for (std::size_t d = 0; d < a.draws.size(); ++d) {
       std::int64_t r = 0;
-      e.files[fmt::format("jezero_agent{}_draw{}.cpp", a.index, d + 1)] =
+      e.files[fmt::format("jezero_agent{}_draw{}.cpp", a.index, d + 2)] =
           draw_file(q, a, d, e.gnc, r);
       rom += r;
     }

@@ -74,8 +74,8 @@ python3 -c "import json,sys; t=json.load(open(sys.argv[1])); assert len(t['rows'
 # calibration: the flights are the verifier's business).
 "$jezero" codegen "$work/ens" --calibration synthetic --frames 8 --out "$work/gen" \
   > "$work/codegen.log" 2>&1 || { tail -30 "$work/codegen.log"; exit 1; }
-[ -s "$work/gen/jezero_agent2_draw1.cpp" ] || { ls "$work/gen"; exit 1; }
-[ ! -e "$work/gen/jezero_agent1_draw1.cpp" ] || { echo "agent 1 has no draws"; exit 1; }
+[ -s "$work/gen/jezero_agent2_draw2.cpp" ] || { ls "$work/gen"; exit 1; }
+[ ! -e "$work/gen/jezero_agent1_draw2.cpp" ] || { echo "agent 1 has no draws"; exit 1; }
 grep -q "target::mean_round_all<kActions, 2>" "$work/gen/jezero_flight.cpp"
 grep -q "Agent 2 is an ensemble of 2 networks" "$work/gen/report.md"
 # A draw that is the base's own network: refused before anything is written.

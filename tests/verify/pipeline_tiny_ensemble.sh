@@ -21,8 +21,8 @@ mkdir -p "$w"
   > "$w/pipe.log" 2>&1 || { tail -30 "$w/pipe.log"; exit 1; }
 i=$w/pipe/index.json
 jq -e '.passed == true' "$i"
-test -s "$w/pipe/codegen/jezero_agent1_draw1.cpp"
-test ! -e "$w/pipe/codegen/jezero_agent2_draw1.cpp"
+test -s "$w/pipe/codegen/jezero_agent1_draw2.cpp"
+test ! -e "$w/pipe/codegen/jezero_agent2_draw2.cpp"
 grep -q "target::mean_round_all<kActions, 2>" "$w/pipe/codegen/jezero_flight.cpp"
 grep -q "Agent 1 is an ensemble of 2 networks" "$w/pipe/codegen/report.md"
 r=$w/pipe/verify/report.json

@@ -68,10 +68,12 @@ class EnsembleFlightCode : public ::testing::Test {
 
 TEST_F(EnsembleFlightCode, EmitsOneSourcePerDrawAndNamesTheMeanInTheReport) {
   const auto& files = generated_->emitted.files;
-  EXPECT_TRUE(files.count("jezero_agent2_draw1.cpp"));
+  // Numbered as the bundle's files: draw 1 is the agent's own network.
   EXPECT_TRUE(files.count("jezero_agent2_draw2.cpp"));
-  EXPECT_TRUE(files.count("jezero_agent3_draw1.cpp"));
-  EXPECT_FALSE(files.count("jezero_agent1_draw1.cpp"));
+  EXPECT_TRUE(files.count("jezero_agent2_draw3.cpp"));
+  EXPECT_TRUE(files.count("jezero_agent3_draw2.cpp"));
+  EXPECT_FALSE(files.count("jezero_agent2_draw1.cpp"));
+  EXPECT_FALSE(files.count("jezero_agent1_draw2.cpp"));
   EXPECT_NE(files.at("jezero_flight.cpp").find("target::mean_round_all<kActions, 3>"),
             std::string::npos);
   EXPECT_NE(files.at("jezero_flight.cpp").find("target::mean_round_all<kActions, 2>"),
