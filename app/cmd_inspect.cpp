@@ -62,12 +62,7 @@ void run_inspect(InspectOptions o) {
         o.frame_gap_steps.assign(sc.episode.frame_gap_steps.begin(),
                                  sc.episode.frame_gap_steps.end());
     } else if (o.tiny) {
-      arch.conv_channels = {2, 2, 2};
-      arch.extractor_dense = {8, 8, 16};
-      arch.actor_hidden = {8, 8, 8};
-      arch.critic_hidden = {8, 8};
-      arch.detector_lstm = 8;
-      arch.detector_dense = 4;
+      arch = nn::tiny_fixture_arch();
     }
     nn::Bundle b = nn::make_random_bundle(arch, static_cast<std::uint64_t>(o.create_seed), 3,
                                           o.tiny ? 16 : 100, o.frame_gap_steps,

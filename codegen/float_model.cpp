@@ -1,6 +1,7 @@
 #include "codegen/float_model.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include "common/input_error.hpp"
 #include "nn/export.hpp"
@@ -136,9 +137,9 @@ FAgent float_agent(const nn::Bundle& b, std::size_t agent) {
   return a;
 }
 
-std::vector<double> band_actions(const FAgent& a, const std::uint8_t* frame_t,
-                                 const std::uint8_t* frame_prev) {
-  std::vector<double> mean = run_agent(a, frame_t, frame_prev).actions();
+std::vector<double> band_actions(const FAgent& a, std::vector<double> own_actions,
+                                 const std::uint8_t* frame_t, const std::uint8_t* frame_prev) {
+  std::vector<double> mean = std::move(own_actions);
   for (const FAgent& d : a.draws) {
     const std::vector<double> act = run_agent(d, frame_t, frame_prev).actions();
     for (std::size_t i = 0; i < mean.size(); ++i) mean[i] += act[i];

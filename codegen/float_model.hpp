@@ -61,10 +61,11 @@ FDetector float_detector(const nn::Bundle& b, std::size_t k);
 
 // frames: HWC RGB uint8, px * px * 3 bytes each.
 FAgentTrace run_agent(const FAgent& a, const std::uint8_t* frame_t, const std::uint8_t* frame_prev);
-// The band's actions: the mean of the agent's and its draws' (what the
-// float policy flies, trainer::mean_action).
-std::vector<double> band_actions(const FAgent& a, const std::uint8_t* frame_t,
-                                 const std::uint8_t* frame_prev);
+// The band's actions: the mean of the agent's own (`own_actions`, its
+// run_agent's on the same frames) and its draws' (what the float policy
+// flies, trainer::mean_action).
+std::vector<double> band_actions(const FAgent& a, std::vector<double> own_actions,
+                                 const std::uint8_t* frame_t, const std::uint8_t* frame_prev);
 void run_head(const FAgent& a, const std::vector<double>& features,
               std::vector<std::vector<double>>& pre, std::vector<std::vector<double>>& post);
 

@@ -37,7 +37,7 @@ ErrorFigures measure_errors(const Quantised& qz, const std::vector<FramePair>& f
       std::vector<double> band = t.actions();
       std::vector<std::int16_t> own = act;
       if (!a.draws.empty()) {
-        band = band_actions(fa, frames[i].t.data(), frames[i].prev.data());
+        band = band_actions(fa, t.actions(), frames[i].t.data(), frames[i].prev.data());
         ref::network(q, a, frames[i].t.data(), frames[i].prev.data(), f.data(), own.data());
       }
       const double scale[3] = {q.thrust_xy_max_n, q.thrust_xy_max_n, q.thrust_z_max_n / 2.0};

@@ -49,4 +49,15 @@ std::string ArchSpec::describe() const {
   return o.str();
 }
 
+ArchSpec tiny_fixture_arch() {
+  ArchSpec a;
+  a.conv_channels = {2, 2, 2};
+  a.extractor_dense = {8, 8, 16};
+  a.actor_hidden = {8, 8, 8};
+  a.critic_hidden = {8, 8};
+  a.detector_lstm = 8;
+  a.detector_dense = 4;
+  return a;
+}
+
 }  // namespace jezero::nn

@@ -25,4 +25,9 @@ struct ArchSpec {
   std::string describe() const;
 };
 
+// The tiny widths of the test fixtures (models/fixtures/tiny-random, `jezero
+// inspect --create-random SEED --tiny`): a bundle of them is generated and
+// compiled in seconds.
+ArchSpec tiny_fixture_arch();
+
 }  // namespace jezero::nn

@@ -15,9 +15,7 @@ BundleAgents BundleAgents::load(const std::filesystem::path& dir, const sim::Sce
   BundleAgents a;
   a.bundle = nn::read_bundle(dir);
   check_frame_gaps(a.bundle, dir.string(), sc);
-  BandActors band = band_actors(a.bundle);
-  a.actors = std::move(band.actors);
-  a.ensembles = std::move(band.ensembles);
+  a.band = band_actors(a.bundle);
   for (const nn::AgentModel& m : a.bundle.agents)
     a.explainers.emplace_back(nn::actor_head_from_graph(m.graph, m.file),
                               agent_background(a.bundle, m.index));

@@ -29,11 +29,9 @@ namespace jezero::trainer {
 // Everything of a bundle the attack work uses, rebuilt once.
 struct BundleAgents {
   nn::Bundle bundle;
-  std::vector<nn::Actor<float>> actors;  // actors[k - 1] = agent k's own network
-  // ensembles[k - 1]: the other draws flown beside agent k (one list per
-  // agent, empty for a single network); its band flies, and is attacked
-  // through, their mean action with actors[k - 1]'s (trainer::band_actors).
-  std::vector<std::vector<nn::Actor<float>>> ensembles;
+  // Agent k's own network and the draws flown beside it: its band flies,
+  // and is attacked through, their mean action (trainer::band_actors).
+  BandActors band;
   // Per agent, against its own background: agent k's own network's head, as
   // its features are the ones the background and the detector know (also in
   // an ensemble, docs/model-bundle.md).

@@ -7,11 +7,9 @@
 
 namespace jezero::trainer {
 
-AttackTamper::AttackTamper(std::vector<nn::Actor<float>>& actors,
-                           std::vector<std::vector<nn::Actor<float>>>& ensembles, int px,
-                           AttackOptions options, sim::TamperWindow window, std::uint64_t seed)
-    : actors_(&actors),
-      ensembles_(&ensembles),
+AttackTamper::AttackTamper(BandActors& band, int px, AttackOptions options,
+                           sim::TamperWindow window, std::uint64_t seed)
+    : band_(&band),
       px_(px),
       options_(options),
       window_(window),
@@ -22,8 +20,7 @@ AttackTamper::AttackTamper(std::vector<nn::Actor<float>>& actors,
       prev_(t_.size()),
       adv_t_(t_.size()),
       adv_prev_(t_.size()) {
-  if (!ensembles.empty() && ensembles.size() != actors.size())
-    throw std::invalid_argument("AttackTamper: ensembles must be empty or one list per agent");
+  band.check("AttackTamper");
 }
 
 void AttackTamper::tamper(const sim::LandingEnv& env, const sim::Observation& truth,
@@ -32,10 +29,8 @@ void AttackTamper::tamper(const sim::LandingEnv& env, const sim::Observation& tr
   if (!attacked_last_) return;
   nn::frame_hwc_to_chw(truth.current.ptr<std::uint8_t>(), px_, t_.data());
   nn::frame_hwc_to_chw(truth.previous.ptr<std::uint8_t>(), px_, prev_.data());
-  const auto k = static_cast<std::size_t>(env.agent() - 1);
-  nn::Actor<float>& actor = actors_->at(k);
-  const std::span<nn::Actor<float>> draws =
-      ensembles_->empty() ? std::span<nn::Actor<float>>{} : std::span(ensembles_->at(k));
+  nn::Actor<float>& actor = band_->actor(env.agent());
+  const std::span<nn::Actor<float>> draws = band_->draws(env.agent());
   if (controls_) {
     AttackOptions noise = options_;
     noise.method = AttackMethod::kRandomSign;

@@ -10,18 +10,17 @@
 #include "nn/networks.hpp"
 #include "sim/frame_attack.hpp"
 #include "trainer/attack_gradient.hpp"
+#include "trainer/vision_policy.hpp"
 
 namespace jezero::trainer {
 
 class AttackTamper : public sim::CameraTamper {
  public:
-  // actors[k - 1] is agent k and ensembles[k - 1] the draws flown beside it
-  // (empty, or one list per agent, as VisionPolicy takes them): the attack
-  // moves the band's mean action, what flies (the attacker knows every
-  // network: white box). Both must outlive the tamper.
-  AttackTamper(std::vector<nn::Actor<float>>& actors,
-               std::vector<std::vector<nn::Actor<float>>>& ensembles, int px, AttackOptions options,
-               sim::TamperWindow window, std::uint64_t seed);
+  // The attack moves the active band's mean action (agent k's network and
+  // the draws flown beside it), what flies: the attacker knows every
+  // network (white box). `band` must outlive the tamper.
+  AttackTamper(BandActors& band, int px, AttackOptions options, sim::TamperWindow window,
+               std::uint64_t seed);
   void tamper(const sim::LandingEnv& env, const sim::Observation& truth,
               sim::Observation& seen) override;
   // Whether the last tamper() changed the pair (the frame's attack flag).
@@ -37,8 +36,7 @@ class AttackTamper : public sim::CameraTamper {
   int attacked_frames() const { return frames_; }
 
  private:
-  std::vector<nn::Actor<float>>* actors_;
-  std::vector<std::vector<nn::Actor<float>>>* ensembles_;
+  BandActors* band_;
   int px_;
   AttackOptions options_;
   sim::TamperWindow window_;

@@ -91,7 +91,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   const nn::Bundle& b = agents.bundle;
   DetectorMonitor monitor(b);
   sim::LandingEnv env(sc, std::move(terrain));
-  VisionPolicy policy(agents.actors, sc.camera.image_px, agents.ensembles);
+  VisionPolicy policy(agents.band, sc.camera.image_px);
   // The recovery's guidance law is the trainer's labeller, the demonstrator
   // the agents learned from, so a hand-back to the camera is a small step.
   const auto guidance = sim::BaselineController::labeller(sc, env.dynamics());
@@ -197,8 +197,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
       lo.window = window;
       lo.monitor = &monitor;
       {
-        AttackTamper t(agents.actors, agents.ensembles, sc.camera.image_px, ao, window,
-                       attack_seed);
+        AttackTamper t(agents.band, sc.camera.image_px, ao, window, attack_seed);
         t.measure_controls(true);
         lo.tamper = &t;
         const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
@@ -233,8 +232,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         }
       }
       {
-        AttackTamper t(agents.actors, agents.ensembles, sc.camera.image_px, ao, window,
-                       attack_seed);
+        AttackTamper t(agents.band, sc.camera.image_px, ao, window, attack_seed);
         lo.tamper = &t;
         landed_hold +=
             fly_in_loop(env, seed, agents, policy, recovering(lo, Recovery::kHoldCommand)).landed()
@@ -242,8 +240,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
                 : 0;
       }
       {
-        AttackTamper t(agents.actors, agents.ensembles, sc.camera.image_px, ao, window,
-                       attack_seed);
+        AttackTamper t(agents.band, sc.camera.image_px, ao, window, attack_seed);
         lo.tamper = &t;
         const LoopResult r =
             fly_in_loop(env, seed, agents, policy, recovering(lo, Recovery::kDeadReckoning));
@@ -254,8 +251,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
       {
         AttackOptions po = ao;
         po.method = AttackMethod::kPgd;
-        AttackTamper t(agents.actors, agents.ensembles, sc.camera.image_px, po, window,
-                       attack_seed + 1);
+        AttackTamper t(agents.band, sc.camera.image_px, po, window, attack_seed + 1);
         lo.tamper = &t;
         lo.monitor_only_in_window = true;
         lo.stop_at_step = onset + dp.attack_steps;

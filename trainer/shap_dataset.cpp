@@ -208,7 +208,7 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
   ShapDataset d;
   d.features = agents.explainers.front().features();
   d.actions = agents.explainers.front().actions();
-  VisionPolicy policy(agents.actors, sc.camera.image_px, agents.ensembles);
+  VisionPolicy policy(agents.band, sc.camera.image_px);
   const int n_eps = static_cast<int>(p.eps_255.size());
   for (int k = 0; k < p.flights_per_chunk; ++k) {
     const int flight = chunk * p.flights_per_chunk + k;
@@ -229,8 +229,8 @@ ShapDataset fly_chunk(const sim::Scenario& sc, sim::LandingEnv& env, BundleAgent
     AttackOptions ao;
     ao.method = AttackMethod::kFgsm;
     ao.eps = eps_255 / 255.0;
-    AttackTamper tamper(agents.actors, agents.ensembles, sc.camera.image_px, ao,
-                        {onset, p.attack_steps}, seed ^ 0xA77AC4ULL);
+    AttackTamper tamper(agents.band, sc.camera.image_px, ao, {onset, p.attack_steps},
+                        seed ^ 0xA77AC4ULL);
     LoopOptions att;
     att.tamper = &tamper;
     att.window = {onset, p.attack_steps};

@@ -1,6 +1,7 @@
 #include "trainer/vision_policy.hpp"
 
 #include <stdexcept>
+#include <string>
 
 #include "nn/export.hpp"
 #include "nn/frame_input.hpp"
@@ -29,13 +30,16 @@ BandActors band_actors(const nn::Bundle& b) {
   return out;
 }
 
-VisionPolicy::VisionPolicy(std::vector<nn::Actor<float>> actors, int px,
-                           std::vector<std::vector<nn::Actor<float>>> ensembles)
-    : actors_(std::move(actors)), ensembles_(std::move(ensembles)), run_(px), member_(px) {
-  if (actors_.empty()) throw std::invalid_argument("VisionPolicy: no actors");
-  if (!ensembles_.empty() && ensembles_.size() != actors_.size())
-    throw std::invalid_argument("VisionPolicy: ensembles must be empty or one list per agent");
-  ensembles_.resize(actors_.size());
+void BandActors::check(const char* who) const {
+  if (actors.empty()) throw std::invalid_argument(std::string(who) + ": no actors");
+  if (!ensembles.empty() && ensembles.size() != actors.size())
+    throw std::invalid_argument(std::string(who) +
+                                ": ensembles must be empty or one list per agent");
+}
+
+VisionPolicy::VisionPolicy(BandActors agents, int px)
+    : band_(std::move(agents)), run_(px), member_(px) {
+  band_.check("VisionPolicy");
 }
 
 Eigen::Vector3d mean_action(FrameActor& run, FrameActor& member, nn::Actor<float>& actor,
@@ -44,7 +48,6 @@ Eigen::Vector3d mean_action(FrameActor& run, FrameActor& member, nn::Actor<float
   run.run(actor, current, previous);
   const float* a = run.action();
   Eigen::Vector3d sum(a[0], a[1], a[2]);
-  if (draws.empty()) return sum;
   for (nn::Actor<float>& d : draws) {
     member.run(d, current, previous);
     const float* b = member.action();
@@ -55,8 +58,7 @@ Eigen::Vector3d mean_action(FrameActor& run, FrameActor& member, nn::Actor<float
 
 Eigen::Vector3d VisionPolicy::act(const sim::LandingEnv& env) {
   const sim::Observation& o = env.observation();
-  return mean_action(run_, member_, actor(env.agent()),
-                     ensembles_.at(static_cast<std::size_t>(env.agent() - 1)),
+  return mean_action(run_, member_, band_.actor(env.agent()), band_.draws(env.agent()),
                      o.current.ptr<std::uint8_t>(), o.previous.ptr<std::uint8_t>());
 }
 

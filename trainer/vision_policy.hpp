@@ -44,6 +44,15 @@ Eigen::Vector3d mean_action(FrameActor& run, FrameActor& member, nn::Actor<float
 struct BandActors {
   std::vector<nn::Actor<float>> actors;
   std::vector<std::vector<nn::Actor<float>>> ensembles;
+  nn::Actor<float>& actor(int agent) { return actors.at(static_cast<std::size_t>(agent - 1)); }
+  // Agent k's draws; none without ensembles.
+  std::span<nn::Actor<float>> draws(int agent) {
+    return ensembles.empty() ? std::span<nn::Actor<float>>{}
+                             : std::span(ensembles.at(static_cast<std::size_t>(agent - 1)));
+  }
+  // std::invalid_argument naming `who` unless there are actors and the
+  // ensembles are empty or one list per agent.
+  void check(const char* who) const;
 };
 BandActors band_actors(const nn::Bundle& b);
 
@@ -51,19 +60,18 @@ class VisionPolicy {
  public:
   // actors[k - 1] flies agent k's band; with ensembles[k - 1] not empty, the
   // band's action is the mean of its actor's and theirs.
+  VisionPolicy(BandActors agents, int px);
   VisionPolicy(std::vector<nn::Actor<float>> actors, int px,
-               std::vector<std::vector<nn::Actor<float>>> ensembles = {});
-  VisionPolicy(BandActors agents, int px)
-      : VisionPolicy(std::move(agents.actors), px, std::move(agents.ensembles)) {}
+               std::vector<std::vector<nn::Actor<float>>> ensembles = {})
+      : VisionPolicy(BandActors{std::move(actors), std::move(ensembles)}, px) {}
   Eigen::Vector3d act(const sim::LandingEnv& env);
   // The features of the last act() (what DeepSHAP explains): those of the
   // band's actor, also in an ensemble.
   const std::vector<float>& last_features() const { return run_.features(); }
-  nn::Actor<float>& actor(int agent) { return actors_.at(static_cast<std::size_t>(agent - 1)); }
+  nn::Actor<float>& actor(int agent) { return band_.actor(agent); }
 
  private:
-  std::vector<nn::Actor<float>> actors_;
-  std::vector<std::vector<nn::Actor<float>>> ensembles_;  // one list per agent
+  BandActors band_;
   FrameActor run_, member_;
 };
 

@@ -139,9 +139,7 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
     throw InputError("scenario", "camera.image_px",
                      fmt::format("the bundle expects {} px frames", px));
   for (const nn::DetectorModel& d : bundle.detectors) detectors_.emplace_back(d.graph, d.file);
-  trainer::BandActors band = trainer::band_actors(bundle);
-  actors_ = std::move(band.actors);
-  ensembles_ = std::move(band.ensembles);
+  band_ = trainer::band_actors(bundle);
   for (const auto& a : bundle.agents) {
     detector_of_.push_back(bundle.detector_index(a.index));
     threshold_.push_back(bundle.detector_threshold(a.index));
@@ -208,8 +206,8 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
     copy_frame(env_.observation().current, frame_t_);
     copy_frame(env_.observation().previous, frame_prev_);
     const int agent = env_.agent();
-    nn::Actor<float>& actor = actors_.at(static_cast<std::size_t>(agent - 1));
-    std::vector<nn::Actor<float>>& draws = ensembles_.at(static_cast<std::size_t>(agent - 1));
+    nn::Actor<float>& actor = band_.actor(agent);
+    const std::span<nn::Actor<float>> draws = band_.draws(agent);
     if (attack.kind == AttackKind::kFgsm && attack.active())
       // FGSM on the band's float networks (white box): on the mean action
       // an ensemble flies, rounded back to the camera's uint8 as the

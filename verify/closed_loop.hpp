@@ -98,10 +98,9 @@ class ClosedLoop {
   sim::LandingEnv env_;
   const FlightLibrary& lib_;
   LoopSettings settings_;
-  std::vector<nn::Actor<float>> actors_;  // actors_[k - 1]: agent k's own network
-  // [k - 1]: the draws flown beside agent k's network (empty: none); the
-  // float pilot flies their mean action, and FGSM attacks it.
-  std::vector<std::vector<nn::Actor<float>>> ensembles_;
+  // Agent k's own network and the draws flown beside it: the float pilot
+  // flies their mean action, and FGSM attacks it.
+  trainer::BandActors band_;
   std::vector<nn::Mlp<double>> heads_;         // agent k's own network's head, for DeepSHAP
   std::vector<nn::Runner<double>> detectors_;  // [detector_of_[k - 1]] watches agent k
   std::vector<std::size_t> detector_of_;

@@ -38,10 +38,6 @@ struct Flyer {
         member(b.arch.image_px),
         fgsm(b.arch.image_px),
         baseline(sc, env.dynamics()) {}
-  nn::Actor<float>& actor(int agent) { return band.actors.at(static_cast<std::size_t>(agent - 1)); }
-  std::vector<nn::Actor<float>>& draws(int agent) {
-    return band.ensembles.at(static_cast<std::size_t>(agent - 1));
-  }
 
   FlightFrame frame(FramePilot pilot, int flight) {
     FlightFrame f;
@@ -62,12 +58,12 @@ struct Flyer {
     while (!env.done()) {
       FlightFrame f = frame(FramePilot::kAgents, flight);
       if (eps_255 > 0.0) {
-        fgsm.attack(actor(f.agent), draws(f.agent), eps_255, seed, f.step, f.t.data(),
+        fgsm.attack(band.actor(f.agent), band.draws(f.agent), eps_255, seed, f.step, f.t.data(),
                     f.prev.data());
         f.eps_255 = eps_255;
       }
-      const Eigen::Vector3d a = trainer::mean_action(run, member, actor(f.agent), draws(f.agent),
-                                                     f.t.data(), f.prev.data());
+      const Eigen::Vector3d a = trainer::mean_action(
+          run, member, band.actor(f.agent), band.draws(f.agent), f.t.data(), f.prev.data());
       out.push_back(std::move(f));
       env.step(a);
     }
@@ -82,7 +78,7 @@ struct Flyer {
       if (!p.eps_255.empty() && f.step % std::max(1, p.attack_every) == 0) {
         FlightFrame a = f;
         a.eps_255 = p.eps_255[static_cast<std::size_t>(attacked++) % p.eps_255.size()];
-        fgsm.attack(actor(a.agent), draws(a.agent), a.eps_255, seed, a.step, a.t.data(),
+        fgsm.attack(band.actor(a.agent), band.draws(a.agent), a.eps_255, seed, a.step, a.t.data(),
                     a.prev.data());
         out.push_back(std::move(f));
         out.push_back(std::move(a));

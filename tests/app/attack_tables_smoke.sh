@@ -4,15 +4,7 @@
 # and both `jezero experiment` tables, Markdown and JSON. KEEP=1 keeps the folder.
 source "$(dirname "$0")/smoke_lib.sh"
 
-scenario_copy tiny.toml \
-    -e 's/^max_time_s = .*/max_time_s = 12.0/' \
-    -e 's/^max_epochs = .*/max_epochs = 3/' \
-    -e 's/^clean_samples = .*/clean_samples = 24/' \
-    -e 's/^attacked_per_eps = .*/attacked_per_eps = 6/' \
-    -e 's/^eps_255 = .*/eps_255 = [5.0, 20.0]/' \
-    -e 's/^flights_per_chunk = .*/flights_per_chunk = 2/' \
-    -e 's/^experiment_episodes = .*/experiment_episodes = 1/' \
-    -e 's/^benign_episodes = .*/benign_episodes = 1/' \
+scenario_copy tiny.toml "${attack_budget[@]}" \
     -e 's/^alarm_average_weight = .*/alarm_average_weight = 0.5/'
 
 # The random agents take frames as far apart as the scenario makes them.

@@ -44,15 +44,7 @@ PY
 # their mean): on short episodes and few flights, the SHAP data set and
 # detector of `train-detector` (the bundle it exports keeps the draws) and
 # `experiment table6`.
-sed -e 's/^max_time_s = .*/max_time_s = 12.0/' \
-    -e 's/^max_epochs = .*/max_epochs = 3/' \
-    -e 's/^clean_samples = .*/clean_samples = 24/' \
-    -e 's/^attacked_per_eps = .*/attacked_per_eps = 6/' \
-    -e 's/^eps_255 = .*/eps_255 = [5.0, 20.0]/' \
-    -e 's/^flights_per_chunk = .*/flights_per_chunk = 2/' \
-    -e 's/^experiment_episodes = .*/experiment_episodes = 1/' \
-    -e 's/^benign_episodes = .*/benign_episodes = 1/' \
-    "$work/configs/seed1.toml" > "$work/configs/attack.toml"
+sed "${attack_budget[@]}" "$work/configs/seed1.toml" > "$work/configs/attack.toml"
 cp -r "$work/ens" "$work/ens-detector"
 "$jezero" train-detector "$work/ens-detector" --scenario "$work/configs/attack.toml" \
   --data "$work/data" > "$work/train_detector.log" 2>&1 || { tail -30 "$work/train_detector.log"; exit 1; }

@@ -327,7 +327,8 @@ TEST(AttackTamper, AttacksTheMeanOfTheFlyingBand) {
   AttackOptions o;
   o.eps = 10.0 / 255.0;
   const auto seen_under = [&](std::vector<std::vector<nn::Actor<float>>>& draws) {
-    AttackTamper tamper(actors, draws, px, o, {0, 1}, 77);
+    BandActors band{actors, draws};
+    AttackTamper tamper(band, px, o, {0, 1}, 77);
     env.set_camera_tamper(&tamper);
     env.reset(42);
     EXPECT_TRUE(tamper.attacked_last());
@@ -355,8 +356,8 @@ TEST(AttackTamper, AttacksTheMeanOfTheFlyingBand) {
   EXPECT_TRUE(same(band_t, want_t));
   EXPECT_TRUE(same(band_prev, want_prev));
   EXPECT_FALSE(same(band_t, alone_t) && same(band_prev, alone_prev));
-  std::vector<std::vector<nn::Actor<float>>> short_list(2);
-  EXPECT_THROW(AttackTamper(actors, short_list, px, o, {0, 1}, 77), std::invalid_argument);
+  BandActors short_list{actors, std::vector<std::vector<nn::Actor<float>>>(2)};
+  EXPECT_THROW(AttackTamper(short_list, px, o, {0, 1}, 77), std::invalid_argument);
 }
 
 }  // namespace

@@ -360,11 +360,11 @@ TEST(BundleAgents, LoadsAnEnsembleAndFliesItAttacked) {
   b.agents[1].ensemble = {{"agent2_draw2.onnx", other.agents[1].graph}};
   nn::write_bundle(dir, b);
   BundleAgents a = BundleAgents::load(dir, sc);
-  ASSERT_EQ(a.actors.size(), 3u);
-  ASSERT_EQ(a.ensembles.size(), 3u);
-  EXPECT_EQ(a.ensembles[0].size(), 1u);
-  EXPECT_EQ(a.ensembles[1].size(), 1u);
-  EXPECT_TRUE(a.ensembles[2].empty());
+  ASSERT_EQ(a.band.actors.size(), 3u);
+  ASSERT_EQ(a.band.ensembles.size(), 3u);
+  EXPECT_EQ(a.band.ensembles[0].size(), 1u);
+  EXPECT_EQ(a.band.ensembles[1].size(), 1u);
+  EXPECT_TRUE(a.band.ensembles[2].empty());
   // The draw is the other bundle's network, the actor and the explainer the
   // bundle's own.
   const std::size_t n = static_cast<std::size_t>(3 * arch.image_px * arch.image_px);
@@ -383,9 +383,9 @@ TEST(BundleAgents, LoadsAnEnsembleAndFliesItAttacked) {
   nn::Actor<float> own = nn::actor_from_graph(b.agents[1].graph, arch, "own");
   nn::Actor<float> draw = nn::actor_from_graph(other.agents[1].graph, arch, "draw");
   std::vector<float> features;
-  EXPECT_EQ(act(a.actors[1]), act(own, &features));
-  EXPECT_EQ(act(a.ensembles[1][0]), act(draw));
-  EXPECT_NE(act(a.ensembles[1][0]), act(own));
+  EXPECT_EQ(act(a.band.actors[1]), act(own, &features));
+  EXPECT_EQ(act(a.band.ensembles[1][0]), act(draw));
+  EXPECT_NE(act(a.band.ensembles[1][0]), act(own));
   ShapExplainer expected(nn::actor_head_from_graph(b.agents[1].graph, "own"),
                          b.agents[1].background);
   const nn::Mat<float> want = expected.explain(features.data());
@@ -393,11 +393,11 @@ TEST(BundleAgents, LoadsAnEnsembleAndFliesItAttacked) {
 
   // Attacked from the first step, with the detector judging every frame.
   sim::LandingEnv env(sc, std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc)));
-  VisionPolicy policy(a.actors, sc.camera.image_px, a.ensembles);
+  VisionPolicy policy(a.band, sc.camera.image_px);
   DetectorMonitor monitor(a.bundle);
   AttackOptions ao;
   ao.eps = 10.0 / 255.0;
-  AttackTamper tamper(a.actors, a.ensembles, sc.camera.image_px, ao, {0, 3}, 5);
+  AttackTamper tamper(a.band, sc.camera.image_px, ao, {0, 3}, 5);
   tamper.measure_controls(true);
   LoopOptions lo;
   lo.tamper = &tamper;

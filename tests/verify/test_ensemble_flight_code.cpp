@@ -21,26 +21,15 @@
 namespace jezero::verify {
 namespace {
 
-nn::ArchSpec tiny_arch() {
-  nn::ArchSpec arch;
-  arch.conv_channels = {2, 2, 2};
-  arch.extractor_dense = {8, 8, 16};
-  arch.actor_hidden = {8, 8, 8};
-  arch.critic_hidden = {8, 8};
-  arch.detector_lstm = 8;
-  arch.detector_dense = 4;
-  return arch;
-}
-
 // Agent 2 flies the mean of 3 networks (a sum that never ties), agent 3 of
 // 2 (ties at odd sums), agent 1 its own: every path of gnc_step.
 nn::Bundle ensemble_bundle() {
-  nn::Bundle b = nn::make_random_bundle(tiny_arch(), 11, 3, 16);
-  const nn::Bundle other = nn::make_random_bundle(tiny_arch(), 12, 3, 16);
-  const nn::Bundle third = nn::make_random_bundle(tiny_arch(), 13, 3, 16);
-  b.agents[1].ensemble = {{"agent2_draw1.onnx", other.agents[1].graph},
-                          {"agent2_draw2.onnx", third.agents[1].graph}};
-  b.agents[2].ensemble = {{"agent3_draw1.onnx", other.agents[2].graph}};
+  nn::Bundle b = nn::make_random_bundle(nn::tiny_fixture_arch(), 11, 3, 16);
+  const nn::Bundle other = nn::make_random_bundle(nn::tiny_fixture_arch(), 12, 3, 16);
+  const nn::Bundle third = nn::make_random_bundle(nn::tiny_fixture_arch(), 13, 3, 16);
+  b.agents[1].ensemble = {{"agent2_draw2.onnx", other.agents[1].graph},
+                          {"agent2_draw3.onnx", third.agents[1].graph}};
+  b.agents[2].ensemble = {{"agent3_draw2.onnx", other.agents[2].graph}};
   return b;
 }
 
