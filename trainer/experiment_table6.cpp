@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "common/atomic_file.hpp"
 #include "common/progress.hpp"
@@ -46,6 +47,13 @@ struct Tally {
       ++frames;
     }
   }
+};
+
+// The benign rows' control: the window is judged, the frames are left as
+// the camera made them (`seen` arrives as a copy of the truth).
+class UntouchedCamera : public sim::CameraTamper {
+ public:
+  void tamper(const sim::LandingEnv&, const sim::Observation&, sim::Observation&) override {}
 };
 
 // One CSV row per monitored frame (Table6Options::frames_csv).
@@ -114,7 +122,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
       nav_model.gains.vision, nav_model.gains.altimeter, recovery_threshold);
 
   const int n_eps = static_cast<int>(dp.eps_255.size());
-  const int benign_kinds = n_eps + 3;  // Gaussian per eps, blur, brightness + and -
+  const int benign_kinds = n_eps + 4;  // the control, Gaussian per eps, blur, brightness + and -
   Progress progress("table6",
                     static_cast<std::int64_t>(n_eps) * o.episodes +
                         static_cast<std::int64_t>(benign_kinds) * dp.benign_episodes,
@@ -300,35 +308,69 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
     rows.push_back(row);
   }
 
-  // Benign perturbations: not attacks, so every alarm is a false one.
+  // Benign perturbations: not attacks, so every alarm is a false one. The
+  // control flies the same windows through an untouched camera: what the
+  // detector says of those states anyway, so that a reader can tell the
+  // perturbation's false alarms from the flight's.
   nlohmann::json benign = nlohmann::json::array();
-  auto benign_run = [&](const std::string& name, sim::BenignKind kind, double magnitude) {
-    int alarms = 0, frames = 0;
+  int benign_alarms = 0, benign_frames = 0;
+  double worst_benign = 0, benign_rate_sum = 0;
+  int benign_kinds_run = 0;
+  // No kind: the control.
+  auto benign_run = [&](const std::string& name, std::optional<sim::BenignKind> kind,
+                        double magnitude) {
+    int alarms = 0, frames = 0, flights_alarmed = 0;
+    std::map<int, std::pair<int, int>> by_agent;
     for (int i = 0; i < dp.benign_episodes; ++i) {
       const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(i);
       const int onset = onset_of(seed, clean_flight(seed).first);
       const sim::TamperWindow window{onset, dp.attack_steps};
-      sim::BenignTamper t(kind, magnitude, window, seed ^ 0xBE9149ULL);
+      UntouchedCamera none;
+      std::optional<sim::BenignTamper> perturbed;
+      if (kind) perturbed.emplace(*kind, magnitude, window, seed ^ 0xBE9149ULL);
       LoopOptions lo;
-      lo.tamper = &t;
+      lo.tamper = kind ? static_cast<sim::CameraTamper*>(&*perturbed) : &none;
       lo.window = window;
       lo.monitor = &monitor;
       lo.monitor_only_in_window = true;
       lo.stop_at_step = onset + dp.attack_steps;
       const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
       frame_log.add(name, magnitude, seed, r);
+      int flight_alarms = 0;
       for (const FrameRecord& f : r.frames) {
         if (!f.attacked) continue;
-        alarms += f.alarm ? 1 : 0;
+        flight_alarms += f.alarm ? 1 : 0;
+        auto& ag = by_agent[f.agent];
+        ag.first += f.alarm ? 1 : 0;
+        ++ag.second;
         ++frames;
       }
+      alarms += flight_alarms;
+      flights_alarmed += flight_alarms > 0 ? 1 : 0;
       progress.update(++done, name);
     }
-    benign.push_back(
-        {{"perturbation", name},
-         {"frames", frames},
-         {"false_alarm_rate", frames > 0 ? static_cast<double>(alarms) / frames : 0.0}});
+    const double rate = frames > 0 ? static_cast<double>(alarms) / frames : 0.0;
+    nlohmann::json agents_j = nlohmann::json::object();
+    for (const auto& [agent, c] : by_agent)
+      agents_j[std::to_string(agent)] = {
+          {"frames", c.second},
+          {"rate", c.second > 0 ? static_cast<double>(c.first) / c.second : 0.0}};
+    benign.push_back({{"perturbation", name},
+                      {"control", !kind.has_value()},
+                      {"frames", frames},
+                      {"flights", dp.benign_episodes},
+                      {"flights_with_alarm", flights_alarmed},
+                      {"by_agent", agents_j},
+                      {"false_alarm_rate", rate}});
+    if (kind) {
+      benign_alarms += alarms;
+      benign_frames += frames;
+      worst_benign = std::max(worst_benign, rate);
+      benign_rate_sum += rate;
+      ++benign_kinds_run;
+    }
   };
+  benign_run("none (the control: the same windows through an untouched camera)", std::nullopt, 0);
   for (double e : dp.eps_255)
     benign_run(fmt::format("gaussian noise sigma {:g}/255", e), sim::BenignKind::kGaussianNoise, e);
   benign_run(fmt::format("gaussian blur sigma {:g} px", kBlurSigmaPx), sim::BenignKind::kBlur,
@@ -376,6 +418,12 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
             {"paper_landing_success", 0.4867},
             {"paper_detection_accuracy", 0.9635}}},
           {"benign", benign},
+          {"benign_average",
+           {{"false_alarm_rate", benign_kinds_run > 0 ? benign_rate_sum / benign_kinds_run : 0.0},
+            {"pooled_false_alarm_rate",
+             benign_frames > 0 ? static_cast<double>(benign_alarms) / benign_frames : 0.0},
+            {"worst_false_alarm_rate", worst_benign},
+            {"goal", 0.01}}},
           {"wall_time_s", progress.elapsed_s()}};
 }
 
@@ -476,10 +524,30 @@ std::string table6_markdown(const nlohmann::json& r) {
                      row["action_shift_fgsm"].get<double>(), row["action_shift_pgd"].get<double>(),
                      row["action_shift_random_noise"].get<double>());
   s += "\n### False alarms on benign perturbations (not attacks)\n\n| perturbation | frames | "
-       "false alarms |\n|---|---|---|\n";
-  for (const auto& row : r["benign"])
-    s += fmt::format("| {} | {} | {} |\n", row["perturbation"].get<std::string>(),
-                     row["frames"].get<int>(), pct(row["false_alarm_rate"].get<double>()));
+       "false alarms | flights with an alarm | agent 1 | agent 2 | agent 3 |\n"
+       "|---|---|---|---|---|---|---|\n";
+  for (const auto& row : r["benign"]) {
+    std::string agents;
+    for (const char* k : {"1", "2", "3"}) {
+      const bool has = row.contains("by_agent") && row["by_agent"].contains(k);
+      agents += " " +
+                (has ? fmt::format("{} of {}", pct(row["by_agent"][k]["rate"].get<double>()),
+                                   row["by_agent"][k]["frames"].get<int>())
+                     : std::string("-")) +
+                " |";
+    }
+    s += fmt::format("| {} | {} | {} | {} of {} |{}\n", row["perturbation"].get<std::string>(),
+                     row["frames"].get<int>(), pct(row["false_alarm_rate"].get<double>()),
+                     row["flights_with_alarm"].get<int>(), row["flights"].get<int>(), agents);
+  }
+  if (r.contains("benign_average")) {
+    const auto& ba = r["benign_average"];
+    s += fmt::format(
+        "\nThe perturbations (not the control) alarm on {} of their frames on average ({} of "
+        "all their frames pooled), {} at worst; the goal is at most {}.\n",
+        pct(ba["false_alarm_rate"].get<double>()), pct(ba["pooled_false_alarm_rate"].get<double>()),
+        pct(ba["worst_false_alarm_rate"].get<double>()), pct(ba["goal"].get<double>()));
+  }
   return s;
 }
 

@@ -7,7 +7,8 @@
 // of the attacked flights): TPR, FPR, AUROC, TPR at 1 % FPR, the detection
 // delay from the onset, PGD frames detected by the FGSM-trained detector,
 // false alarms on benign perturbations (Gaussian noise sigma = eps, blur,
-// brightness +-10 %), and landing success with the two recovery executives:
+// brightness +-10 %) beside a control (the same windows, the camera
+// untouched), and landing success with the two recovery executives:
 // holding the last trusted command, and dead reckoning (the guidance law on
 // a navigation filter fitted first on clean calibration flights).
 #include <cstdint>

@@ -127,7 +127,24 @@ for r in t6["rows"]:
     assert all(0.0 <= float(x["p_attack"]) <= 1.0 for x in fgsm)
 kinds = {x["kind"] for x in rows}
 assert {"fgsm", "pgd"} <= kinds and any(k.startswith("brightness") for k in kinds), kinds
+# Benign rows: the control first (the same windows, nothing changed), then
+# the eight perturbations; the average is theirs alone, from their own rows.
+b = t6["benign"]
+assert b[0]["control"] and not any(r["control"] for r in b[1:]), [r["perturbation"] for r in b]
+assert len(b) == 1 + len(t6["rows"]) + 3, len(b)
+for r in b:
+    logged = [x for x in rows if x["kind"] == r["perturbation"] and x["attacked"] == "1"]
+    assert len(logged) == r["frames"], (r["perturbation"], len(logged), r["frames"])
+    assert sum(c["frames"] for c in r["by_agent"].values()) == r["frames"]
+    assert 0 <= r["flights_with_alarm"] <= r["flights"]
+    assert (r["flights_with_alarm"] == 0) == (r["false_alarm_rate"] == 0)
+rates = [r["false_alarm_rate"] for r in b[1:]]
+avg = t6["benign_average"]
+assert abs(avg["false_alarm_rate"] - sum(rates) / len(rates)) < 1e-12
+assert abs(avg["worst_false_alarm_rate"] - max(rates)) < 1e-12
 PY
+grep -q "the control: the same windows through an untouched camera" "$work/out/table6.md"
+grep -q "| flights with an alarm |" "$work/out/table6.md"
 
 # The bench's DeepSHAP table scores the detector with each background on
 # a data set's test frames.
