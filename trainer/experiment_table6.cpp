@@ -70,15 +70,22 @@ struct FrameLog {
   }
 };
 
-// The false-alarm rates of one eps's FGSM flights, by phase and by agent.
-nlohmann::json false_alarms_json(const std::array<std::pair<int, int>, 3>& phase,
-                                 const std::map<int, std::pair<int, int>>& agent) {
-  const auto rate = [](const std::pair<int, int>& c) {
-    return c.second > 0 ? static_cast<double>(c.first) / c.second : 0.0;
-  };
+// {alarms, frames}: their share, 0 without frames.
+double rate(const std::pair<int, int>& c) {
+  return c.second > 0 ? static_cast<double>(c.first) / c.second : 0.0;
+}
+
+// {alarms, frames} per agent, as {"k": {"rate", "frames"}}.
+nlohmann::json by_agent_json(const std::map<int, std::pair<int, int>>& agent) {
   nlohmann::json by_agent = nlohmann::json::object();
   for (const auto& [k, c] : agent)
     by_agent[std::to_string(k)] = {{"rate", rate(c)}, {"frames", c.second}};
+  return by_agent;
+}
+
+// The false-alarm rates of one eps's FGSM flights, by phase and by agent.
+nlohmann::json false_alarms_json(const std::array<std::pair<int, int>, 3>& phase,
+                                 const std::map<int, std::pair<int, int>>& agent) {
   return {{"before_attack", {{"rate", rate(phase[0])}, {"frames", phase[0].second}}},
           {"after_attack",
            {{"rate", rate({phase[1].first + phase[2].first, phase[1].second + phase[2].second})},
@@ -86,7 +93,7 @@ nlohmann::json false_alarms_json(const std::array<std::pair<int, int>, 3>& phase
           // within one window's length after the attack, and later
           {"after_attack_near", {{"rate", rate(phase[1])}, {"frames", phase[1].second}}},
           {"after_attack_late", {{"rate", rate(phase[2])}, {"frames", phase[2].second}}},
-          {"by_agent", by_agent}};
+          {"by_agent", by_agent_json(agent)}};
 }
 
 }  // namespace
@@ -313,13 +320,11 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   // detector says of those states anyway, so that a reader can tell the
   // perturbation's false alarms from the flight's.
   nlohmann::json benign = nlohmann::json::array();
-  int benign_alarms = 0, benign_frames = 0;
-  double worst_benign = 0, benign_rate_sum = 0;
-  int benign_kinds_run = 0;
   // No kind: the control.
   auto benign_run = [&](const std::string& name, std::optional<sim::BenignKind> kind,
                         double magnitude) {
-    int alarms = 0, frames = 0, flights_alarmed = 0;
+    int flights_alarmed = 0;
+    std::pair<int, int> all{};  // {alarms, frames}
     std::map<int, std::pair<int, int>> by_agent;
     for (int i = 0; i < dp.benign_episodes; ++i) {
       const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(i);
@@ -343,32 +348,20 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         auto& ag = by_agent[f.agent];
         ag.first += f.alarm ? 1 : 0;
         ++ag.second;
-        ++frames;
+        ++all.second;
       }
-      alarms += flight_alarms;
+      all.first += flight_alarms;
       flights_alarmed += flight_alarms > 0 ? 1 : 0;
       progress.update(++done, name);
     }
-    const double rate = frames > 0 ? static_cast<double>(alarms) / frames : 0.0;
-    nlohmann::json agents_j = nlohmann::json::object();
-    for (const auto& [agent, c] : by_agent)
-      agents_j[std::to_string(agent)] = {
-          {"frames", c.second},
-          {"rate", c.second > 0 ? static_cast<double>(c.first) / c.second : 0.0}};
     benign.push_back({{"perturbation", name},
                       {"control", !kind.has_value()},
-                      {"frames", frames},
+                      {"frames", all.second},
+                      {"alarms", all.first},
                       {"flights", dp.benign_episodes},
                       {"flights_with_alarm", flights_alarmed},
-                      {"by_agent", agents_j},
-                      {"false_alarm_rate", rate}});
-    if (kind) {
-      benign_alarms += alarms;
-      benign_frames += frames;
-      worst_benign = std::max(worst_benign, rate);
-      benign_rate_sum += rate;
-      ++benign_kinds_run;
-    }
+                      {"by_agent", by_agent_json(by_agent)},
+                      {"false_alarm_rate", rate(all)}});
   };
   benign_run("none (the control: the same windows through an untouched camera)", std::nullopt, 0);
   for (double e : dp.eps_255)
@@ -378,6 +371,18 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   benign_run("brightness +10 %", sim::BenignKind::kBrightness, kBrightnessChange);
   benign_run("brightness -10 %", sim::BenignKind::kBrightness, -kBrightnessChange);
   progress.finish();
+  // The eight perturbations' figures, the control left out.
+  std::pair<int, int> pooled{};
+  double rate_sum = 0, worst = 0;
+  int kinds = 0;
+  for (const auto& row : benign) {
+    if (row["control"].get<bool>()) continue;
+    pooled.first += row["alarms"].get<int>();
+    pooled.second += row["frames"].get<int>();
+    rate_sum += row["false_alarm_rate"].get<double>();
+    worst = std::max(worst, row["false_alarm_rate"].get<double>());
+    ++kinds;
+  }
   if (frame_log.on) {
     if (o.frames_csv.has_parent_path())
       std::filesystem::create_directories(o.frames_csv.parent_path());
@@ -419,10 +424,9 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
             {"paper_detection_accuracy", 0.9635}}},
           {"benign", benign},
           {"benign_average",
-           {{"false_alarm_rate", benign_kinds_run > 0 ? benign_rate_sum / benign_kinds_run : 0.0},
-            {"pooled_false_alarm_rate",
-             benign_frames > 0 ? static_cast<double>(benign_alarms) / benign_frames : 0.0},
-            {"worst_false_alarm_rate", worst_benign},
+           {{"false_alarm_rate", kinds > 0 ? rate_sum / kinds : 0.0},
+            {"pooled_false_alarm_rate", rate(pooled)},
+            {"worst_false_alarm_rate", worst},
             {"goal", 0.01}}},
           {"wall_time_s", progress.elapsed_s()}};
 }
@@ -431,6 +435,16 @@ std::string table6_markdown(const nlohmann::json& r) {
   auto pct = [](double v) { return fmt::format("{:.2f} %", 100 * v); };
   auto paper = [&](const nlohmann::json& row, const char* k) {
     return row.contains(k) ? pct(row[k].get<double>()) : std::string("-");
+  };
+  // {"rate", "frames"} as "x % of n"; by_agent_json's three agents as cells.
+  auto cell = [&](const nlohmann::json& c) {
+    return fmt::format("{} of {}", pct(c["rate"].get<double>()), c["frames"].get<int>());
+  };
+  auto agent_cells = [&](const nlohmann::json& by_agent) {
+    std::string cells;
+    for (const char* k : {"1", "2", "3"})
+      cells += " " + (by_agent.contains(k) ? cell(by_agent[k]) : std::string("-")) + " |";
+    return cells;
   };
   std::string s = "## Table 6: agents and detector in the loop (FGSM)\n\n";
   s += "| eps | landing, paper | landing, ours | with recovery (dead reckoning) | holding the "
@@ -470,15 +484,10 @@ std::string table6_markdown(const nlohmann::json& r) {
   for (const auto& row : r["rows"]) {
     if (!row.contains("false_alarms")) continue;
     const auto& fa = row["false_alarms"];
-    const auto cell = [&](const nlohmann::json& c) {
-      return fmt::format("{} of {}", pct(c["rate"].get<double>()), c["frames"].get<int>());
-    };
-    std::string agents;
-    for (const char* k : {"1", "2", "3"})
-      agents += " " + (fa["by_agent"].contains(k) ? cell(fa["by_agent"][k]) : "-") + " |";
     s += fmt::format("| {:g}/255 | {} | {} | {} | {} |{}\n", row["eps_255"].get<double>(),
                      cell(fa["before_attack"]), cell(fa["after_attack"]),
-                     cell(fa["after_attack_near"]), cell(fa["after_attack_late"]), agents);
+                     cell(fa["after_attack_near"]), cell(fa["after_attack_late"]),
+                     agent_cells(fa["by_agent"]));
   }
   const auto& nav = r["navigation"];
   s += fmt::format(
@@ -526,20 +535,11 @@ std::string table6_markdown(const nlohmann::json& r) {
   s += "\n### False alarms on benign perturbations (not attacks)\n\n| perturbation | frames | "
        "false alarms | flights with an alarm | agent 1 | agent 2 | agent 3 |\n"
        "|---|---|---|---|---|---|---|\n";
-  for (const auto& row : r["benign"]) {
-    std::string agents;
-    for (const char* k : {"1", "2", "3"}) {
-      const bool has = row.contains("by_agent") && row["by_agent"].contains(k);
-      agents += " " +
-                (has ? fmt::format("{} of {}", pct(row["by_agent"][k]["rate"].get<double>()),
-                                   row["by_agent"][k]["frames"].get<int>())
-                     : std::string("-")) +
-                " |";
-    }
+  for (const auto& row : r["benign"])
     s += fmt::format("| {} | {} | {} | {} of {} |{}\n", row["perturbation"].get<std::string>(),
                      row["frames"].get<int>(), pct(row["false_alarm_rate"].get<double>()),
-                     row["flights_with_alarm"].get<int>(), row["flights"].get<int>(), agents);
-  }
+                     row["flights_with_alarm"].get<int>(), row["flights"].get<int>(),
+                     agent_cells(row["by_agent"]));
   if (r.contains("benign_average")) {
     const auto& ba = r["benign_average"];
     s += fmt::format(
