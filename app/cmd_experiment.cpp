@@ -49,6 +49,7 @@ void register_experiment(CLI::App& app) {
     std::uint64_t navigation_seed = 3500000;
     std::vector<int> recovery_bands{1, 2, 3};
     double recovery_false_alarms = 0.01;
+    double vision_gain = -1.0;  // unset: the scenario's
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("experiment", "the paper's tables, beside ours");
@@ -91,6 +92,16 @@ void register_experiment(CLI::App& app) {
                  "(0: the detector's own threshold)")
       ->check(CLI::Range(0.0, 0.5))
       ->capture_default_str();
+  t6->add_option("--vision-gain", o->vision_gain,
+                 "the recovery navigation filter's vision gain, over the scenario's [detector] "
+                 "recovery_vision_gain (0: the gain whose dead-reckoned guidance command is "
+                 "closest on the clean calibration flights)")
+      ->check(CLI::Validator(
+          [](const std::string& v) {
+            const double g = std::stod(v);
+            return g >= 0.0 && g <= 1.0 ? std::string() : v + " is outside [0, 1]";
+          },
+          "in [0, 1]"));
   t6->add_option("--out", o->out, "output folder")->capture_default_str();
   t6->add_flag("--frames", o->frames,
                "also write OUT/table6_frames.csv: every monitored frame's P(attack), to judge an "
@@ -111,6 +122,7 @@ void register_experiment(CLI::App& app) {
     t.navigation_seed = o->navigation_seed;
     t.confirm_alarms = o->confirm_alarms;
     t.recovery_false_alarms = o->recovery_false_alarms;
+    if (o->vision_gain >= 0.0) t.vision_gain = o->vision_gain;
     t.recovery_bands = 0;
     for (int band : o->recovery_bands) t.recovery_bands |= 1u << (band - 1);
     if (o->frames) t.frames_csv = std::filesystem::path(o->out) / "table6_frames.csv";

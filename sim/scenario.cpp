@@ -406,6 +406,7 @@ void read_detector(Section s, DetectorParams& p) {
   if (p.input != "shap" && p.input != "shap_and_change")
     s.fail("input", "expected \"shap\" or \"shap_and_change\", got \"" + p.input + "\"");
   p.recovery_hold_steps = static_cast<int>(s.integer("recovery_hold_steps", 0, 100000));
+  p.recovery_vision_gain = s.number("recovery_vision_gain", 0.0, 1.0);
   p.experiment_episodes = static_cast<int>(s.integer("experiment_episodes", 1, 100000));
   p.benign_episodes = static_cast<int>(s.integer("benign_episodes", 0, 100000));
   s.finish();

@@ -241,6 +241,9 @@ struct DetectorParams {
   // 2 A LSTM steps); exported into the bundle.
   std::string input{};
   int recovery_hold_steps{};  // steps the executive holds its last trusted command
+  // The recovery navigation filter's vision gain (0: the gain search on the
+  // clean calibration flights chooses it).
+  double recovery_vision_gain{};
   int experiment_episodes{};  // per eps in table6 (paper: 30)
   int benign_episodes{};      // per benign perturbation in table6
 };

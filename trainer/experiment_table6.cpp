@@ -110,13 +110,19 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   // The recovery's guidance law is the trainer's labeller, the demonstrator
   // the agents learned from, so a hand-back to the camera is a small step.
   const auto guidance = sim::BaselineController::labeller(sc, env.dynamics());
+  const double vision_gain = o.vision_gain.value_or(dp.recovery_vision_gain);
+  const std::string vision_gain_from = vision_gain == 0.0 ? "the clean gain search"
+                                       : o.vision_gain    ? "--vision-gain"
+                                                          : "[detector] recovery_vision_gain";
   const NavigationModel nav_model = fit_navigation(
       env, policy, guidance, o.navigation_flights, o.navigation_seed,
-      std::max(1, dp.recovery_hold_steps), [&](int step, int agent, const std::vector<float>& f) {
+      std::max(1, dp.recovery_hold_steps),
+      [&](int step, int agent, const std::vector<float>& f) {
         return monitor.next(
             step, agent,
             agents.explainers.at(static_cast<std::size_t>(agent - 1)).explain(f.data()));
-      });
+      },
+      vision_gain > 0.0 ? std::optional<double>(vision_gain) : std::nullopt);
   NavigationFilter nav(sc, env.dynamics(), nav_model);
   // The executive counts an alarm when P(attack) is above both the agent's
   // detector threshold and this floor (NaN: the threshold alone).
@@ -400,6 +406,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   const BinaryMetrics ma = binary_metrics(all_fgsm.p, all_fgsm.y, all_fgsm.threshold);
   std::vector<double> thresholds;
   for (const nn::DetectorModel& d : b.detectors) thresholds.push_back(d.threshold);
+  nlohmann::json navigation = nav_model.report;
+  navigation["vision_gain_from"] = vision_gain_from;
   return {{"table", 6},
           {"bundle", o.bundle_dir.string()},
           {"first_seed", o.first_seed},
@@ -410,7 +418,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
           {"recovery_bands", o.recovery_bands},
           {"recovery_false_alarms", o.recovery_false_alarms},
           {"recovery_threshold", recovery_threshold},
-          {"navigation", nav_model.report},
+          {"navigation", navigation},
           {"thresholds", thresholds},
           {"rows", rows},
           {"average",
@@ -493,11 +501,12 @@ std::string table6_markdown(const nlohmann::json& r) {
   s += fmt::format(
       "\nRecovery: after a detection the executive distrusts the camera for {} steps (renewed "
       "while it fires). Dead reckoning flies the labeller's guidance law on a navigation "
-      "filter's estimate: the features' least-squares state estimate blended in at gain {:g} "
+      "filter's estimate: the features' least-squares state estimate blended in at gain {:g}{} "
       "while the camera is trusted, the altimeter at gain {:g}, and the lander's model "
       "propagating the commanded thrust. Holding flies the last trusted command. Episodes per "
       "eps: {}, first seed {}.\n",
       r["recovery_hold_steps"].get<int>(), nav["vision_gain"].get<double>(),
+      fmt::format(" (from {})", nav["vision_gain_from"].get<std::string>()),
       nav["altimeter_gain"].get<double>(), r["rows"][0]["episodes"].get<int>(),
       r["first_seed"].get<std::uint64_t>());
   s += fmt::format(
@@ -519,6 +528,12 @@ std::string table6_markdown(const nlohmann::json& r) {
           "(actions in [-1, 1]^3).\n",
           nav["horizon_steps"].get<int>(), g["position_rmse_m"].get<double>(),
           g["velocity_rmse_mps"].get<double>(), g["rms_command_error"].get<double>());
+  const auto& clean = nav["clean_search_choice"];
+  s += fmt::format(
+      "The clean flights alone would choose vision gain {:g} and altimeter gain {:g} (RMS "
+      "command error {:.4f}).\n",
+      clean["vision_gain"].get<double>(), clean["altimeter_gain"].get<double>(),
+      clean["rms_command_error"].get<double>());
   s += "\nShare of frames flown on the recovery command (dead reckoning):\n\n| eps | attacked "
        "flights | clean flights |\n|---|---|---|\n";
   for (const auto& row : r["rows"])

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "sim/scenario.hpp"
@@ -33,6 +34,10 @@ struct Table6Options {
   // The executive's alarm threshold: the P(attack) quantile that gives this
   // share of alarms on the clean calibration flights (0: the detector's own).
   double recovery_false_alarms = 0.01;
+  // The navigation filter's vision gain, over the scenario's
+  // recovery_vision_gain (0: searched on the clean calibration flights,
+  // navigation_filter.hpp).
+  std::optional<double> vision_gain;
   // If set, every monitored frame of the FGSM, PGD and benign flights (kind,
   // eps, seed, step, agent, attacked, P(attack)) goes to this CSV, so that an
   // alarm rule can be judged offline on the same flights.

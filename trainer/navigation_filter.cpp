@@ -1,8 +1,10 @@
 #include "trainer/navigation_filter.hpp"
 
+#include <fmt/format.h>
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 #include "common/progress.hpp"
@@ -178,9 +180,16 @@ void NavigationFilter::predict(const Eigen::Vector3d& thrust_n) {
 NavigationModel fit_navigation(sim::LandingEnv& env, VisionPolicy& policy,
                                const sim::BaselineController& guidance, int flights,
                                std::uint64_t first_seed, int horizon_steps,
-                               const FrameMonitor& p_attack) {
+                               const FrameMonitor& p_attack, std::optional<double> vision_gain) {
   const sim::Scenario& sc = env.scenario();
   if (flights < 2) throw std::invalid_argument("fit_navigation: needs at least 2 flights");
+  if (vision_gain && !(*vision_gain > 0.0 && *vision_gain <= 1.0))
+    throw std::invalid_argument(
+        fmt::format("fit_navigation: vision gain {} is outside (0, 1]", *vision_gain));
+  std::vector<double> vision_gains(std::begin(kVisionGains), std::end(kVisionGains));
+  if (vision_gain &&
+      std::find(vision_gains.begin(), vision_gains.end(), *vision_gain) == vision_gains.end())
+    vision_gains.push_back(*vision_gain);
   Progress progress("navigation calibration", flights, "flights");
   std::vector<Flight> recorded;
   std::vector<double> clean_p;
@@ -223,9 +232,11 @@ NavigationModel fit_navigation(sim::LandingEnv& env, VisionPolicy& policy,
   }
 
   nlohmann::json search = nlohmann::json::array();
-  double best = INFINITY;
-  ObserverGains chosen;
-  for (double gv : kVisionGains) {
+  // The whole grid is scored even when the vision gain is pinned, so the
+  // report shows what the clean flights alone would have chosen.
+  double best = INFINITY, clean_best = INFINITY;
+  ObserverGains chosen, clean_chosen;
+  for (double gv : vision_gains) {
     for (double ga : kAltimeterGains) {
       m.gains = {gv, ga};
       ReplayScore s;
@@ -239,7 +250,11 @@ NavigationModel fit_navigation(sim::LandingEnv& env, VisionPolicy& policy,
                         {"position_rmse_m", std::sqrt(s.position_sq / n)},
                         {"velocity_rmse_mps", std::sqrt(s.velocity_sq / n)},
                         {"samples", s.samples}});
-      if (rms_command < best) {
+      if (rms_command < clean_best) {
+        clean_best = rms_command;
+        clean_chosen = m.gains;
+      }
+      if ((!vision_gain || gv == *vision_gain) && rms_command < best) {
         best = rms_command;
         chosen = m.gains;
       }
@@ -249,6 +264,9 @@ NavigationModel fit_navigation(sim::LandingEnv& env, VisionPolicy& policy,
   m.report["gain_search"] = search;
   m.report["vision_gain"] = chosen.vision;
   m.report["altimeter_gain"] = chosen.altimeter;
+  m.report["clean_search_choice"] = {{"vision_gain", clean_chosen.vision},
+                                     {"altimeter_gain", clean_chosen.altimeter},
+                                     {"rms_command_error", clean_best}};
   return m;
 }
 

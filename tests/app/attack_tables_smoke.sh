@@ -95,9 +95,29 @@ cp -r "$work/bundle" "$work/bundle-change"
 grep -q '"reads": "shap_and_change"' "$work/bundle-change/manifest.json"
 grep -q '"input": "shap_and_change"' "$work/data/detector_report.json"
 "$jezero" experiment table5 "$work/bundle-change" --data "$work/data" --out "$work/out-change" > /dev/null
+# --vision-gain pins the navigation filter's vision gain over the scenario's
+# recovery_vision_gain; the altimeter gain is still chosen, and the whole
+# grid is still scored, with what the clean flights alone would choose.
 "$jezero" experiment table6 "$work/bundle-change" --scenario "$work/configs/change.toml" --navigation-flights 2 \
-    --out "$work/out-change" > /dev/null
-[ -s "$work/out-change/table6.json" ]
+    --vision-gain 0.15 --out "$work/out-change" > /dev/null
+python3 - "$work/out-change/table6.json" <<'PY'
+import json, sys
+nav = json.load(open(sys.argv[1]))["navigation"]
+assert nav["vision_gain"] == 0.15 and nav["vision_gain_from"] == "--vision-gain", nav
+gains = {g["vision_gain"] for g in nav["gain_search"]}
+assert 0.15 in gains and len(gains) > 1, gains
+best = min(g["rms_command_error"] for g in nav["gain_search"])
+assert nav["clean_search_choice"]["rms_command_error"] == best, nav["clean_search_choice"]
+pinned = [g for g in nav["gain_search"] if g["vision_gain"] == 0.15]
+assert min(g["rms_command_error"] for g in pinned) == min(
+    g["rms_command_error"] for g in pinned if g["altimeter_gain"] == nav["altimeter_gain"])
+PY
+grep -q "(from --vision-gain)" "$work/out-change/table6.md"
+if "$jezero" experiment table6 "$work/bundle-change" --scenario "$work/configs/change.toml" \
+    --vision-gain 1.5 --out "$work/out-bad" 2> "$work/bad-gain.txt"; then
+  echo "--vision-gain 1.5 was accepted"; exit 1
+fi
+grep -q "1.5 is outside \[0, 1\]" "$work/bad-gain.txt"
 "$jezero" codegen "$work/bundle-change" --out "$work/gen-change" --calibration synthetic --frames 4 > /dev/null
 grep -q "inline constexpr bool kDetectorReadsChange = true;" "$work/gen-change/jezero_flight.hpp"
 grep -q "inline constexpr int kDetectorSteps = 6;" "$work/gen-change/jezero_flight.hpp"
@@ -112,6 +132,7 @@ grep -q '"recovery_threshold"' "$work/out/table6.json"
 grep -q '"after_attack"' "$work/out/table6.json"  # where the false alarms are
 grep -q '"after_attack_late"' "$work/out/table6.json"
 grep -q '"gain_search"' "$work/out/table6.json"
+grep -q '"vision_gain_from": "\[detector\] recovery_vision_gain"' "$work/out/table6.json"
 grep -q "Navigation filter, fitted on 6 clean flights" "$work/t6.txt"
 grep -q '"false_alarm_rate"' "$work/out/table6.json"
 grep -q '"action_shift_random_noise"' "$work/out/table6.json"

@@ -148,6 +148,14 @@ TEST(Scenario, DetectorInputNamesWhatItReads) {
               HasSubstr("'detector.threshold_negatives': expected \"pooled\" or \"each_kind\""));
 }
 
+TEST(Scenario, RecoveryVisionGainIsAShareOrZero) {
+  EXPECT_DOUBLE_EQ(shipped_scenario().detector.recovery_vision_gain, 0.1);
+  const std::string key = "recovery_vision_gain = 0.1";
+  EXPECT_THAT(error_of(key, "recovery_vision_gain = 1.2"),
+              HasSubstr("'detector.recovery_vision_gain': expected a value in [0, 1], got 1.2"));
+  EXPECT_THAT(error_of(key, ""), HasSubstr("'detector.recovery_vision_gain': missing key"));
+}
+
 TEST(Scenario, MissingFileNamesIt) {
   try {
     load_scenario("/nonexistent/scenario.toml");
