@@ -96,12 +96,7 @@ void register_experiment(CLI::App& app) {
                  "the recovery navigation filter's vision gain, over the scenario's [detector] "
                  "recovery_vision_gain (0: the gain whose dead-reckoned guidance command is "
                  "closest on the clean calibration flights)")
-      ->check(CLI::Validator(
-          [](const std::string& v) {
-            const double g = std::stod(v);
-            return g >= 0.0 && g <= 1.0 ? std::string() : v + " is outside [0, 1]";
-          },
-          "in [0, 1]"));
+      ->check(CLI::Range(0.0, 1.0));
   t6->add_option("--out", o->out, "output folder")->capture_default_str();
   t6->add_flag("--frames", o->frames,
                "also write OUT/table6_frames.csv: every monitored frame's P(attack), to judge an "

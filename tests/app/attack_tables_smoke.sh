@@ -117,7 +117,7 @@ if "$jezero" experiment table6 "$work/bundle-change" --scenario "$work/configs/c
     --vision-gain 1.5 --out "$work/out-bad" 2> "$work/bad-gain.txt"; then
   echo "--vision-gain 1.5 was accepted"; exit 1
 fi
-grep -q "1.5 is outside \[0, 1\]" "$work/bad-gain.txt"
+grep -q -- "--vision-gain: Value 1.5 not in range" "$work/bad-gain.txt"
 "$jezero" codegen "$work/bundle-change" --out "$work/gen-change" --calibration synthetic --frames 4 > /dev/null
 grep -q "inline constexpr bool kDetectorReadsChange = true;" "$work/gen-change/jezero_flight.hpp"
 grep -q "inline constexpr int kDetectorSteps = 6;" "$work/gen-change/jezero_flight.hpp"
