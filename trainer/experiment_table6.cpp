@@ -122,7 +122,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
             step, agent,
             agents.explainers.at(static_cast<std::size_t>(agent - 1)).explain(f.data()));
       },
-      vision_gain > 0.0 ? std::optional<double>(vision_gain) : std::nullopt);
+      vision_gain);
   NavigationFilter nav(sc, env.dynamics(), nav_model);
   // The executive counts an alarm when P(attack) is above both the agent's
   // detector threshold and this floor (NaN: the threshold alone).
@@ -501,14 +501,14 @@ std::string table6_markdown(const nlohmann::json& r) {
   s += fmt::format(
       "\nRecovery: after a detection the executive distrusts the camera for {} steps (renewed "
       "while it fires). Dead reckoning flies the labeller's guidance law on a navigation "
-      "filter's estimate: the features' least-squares state estimate blended in at gain {:g}{} "
+      "filter's estimate: the features' least-squares state estimate blended in at gain {:g} (from "
+      "{}) "
       "while the camera is trusted, the altimeter at gain {:g}, and the lander's model "
       "propagating the commanded thrust. Holding flies the last trusted command. Episodes per "
       "eps: {}, first seed {}.\n",
       r["recovery_hold_steps"].get<int>(), nav["vision_gain"].get<double>(),
-      fmt::format(" (from {})", nav["vision_gain_from"].get<std::string>()),
-      nav["altimeter_gain"].get<double>(), r["rows"][0]["episodes"].get<int>(),
-      r["first_seed"].get<std::uint64_t>());
+      nav["vision_gain_from"].get<std::string>(), nav["altimeter_gain"].get<double>(),
+      r["rows"][0]["episodes"].get<int>(), r["first_seed"].get<std::uint64_t>());
   s += fmt::format(
       "\nNavigation filter, fitted on {} clean flights from seed {} (even flights fit, odd "
       "flights test):\n\n| agent | frames fit / test | horizontal position RMSE | velocity "

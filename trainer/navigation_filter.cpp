@@ -180,16 +180,16 @@ void NavigationFilter::predict(const Eigen::Vector3d& thrust_n) {
 NavigationModel fit_navigation(sim::LandingEnv& env, VisionPolicy& policy,
                                const sim::BaselineController& guidance, int flights,
                                std::uint64_t first_seed, int horizon_steps,
-                               const FrameMonitor& p_attack, std::optional<double> vision_gain) {
+                               const FrameMonitor& p_attack, double vision_gain) {
   const sim::Scenario& sc = env.scenario();
   if (flights < 2) throw std::invalid_argument("fit_navigation: needs at least 2 flights");
-  if (vision_gain && !(*vision_gain > 0.0 && *vision_gain <= 1.0))
+  if (!(vision_gain >= 0.0 && vision_gain <= 1.0))
     throw std::invalid_argument(
-        fmt::format("fit_navigation: vision gain {} is outside (0, 1]", *vision_gain));
+        fmt::format("fit_navigation: vision gain {} is outside [0, 1]", vision_gain));
   std::vector<double> vision_gains(std::begin(kVisionGains), std::end(kVisionGains));
-  if (vision_gain &&
-      std::find(vision_gains.begin(), vision_gains.end(), *vision_gain) == vision_gains.end())
-    vision_gains.push_back(*vision_gain);
+  if (vision_gain > 0.0 &&
+      std::find(vision_gains.begin(), vision_gains.end(), vision_gain) == vision_gains.end())
+    vision_gains.push_back(vision_gain);
   Progress progress("navigation calibration", flights, "flights");
   std::vector<Flight> recorded;
   std::vector<double> clean_p;
@@ -231,11 +231,9 @@ NavigationModel fit_navigation(sim::LandingEnv& env, VisionPolicy& policy,
                                   {"velocity_rmse_mps", std::sqrt(ve / nt)}});
   }
 
-  nlohmann::json search = nlohmann::json::array();
   // The whole grid is scored even when the vision gain is pinned, so the
   // report shows what the clean flights alone would have chosen.
-  double best = INFINITY, clean_best = INFINITY;
-  ObserverGains chosen, clean_chosen;
+  nlohmann::json search = nlohmann::json::array();
   for (double gv : vision_gains) {
     for (double ga : kAltimeterGains) {
       m.gains = {gv, ga};
@@ -243,30 +241,33 @@ NavigationModel fit_navigation(sim::LandingEnv& env, VisionPolicy& policy,
       for (std::size_t i = 1; i < recorded.size(); i += 2)
         replay(recorded[i], sc, env.dynamics(), m, guidance, horizon_steps, s);
       const double n = std::max(1, s.samples);
-      const double rms_command = std::sqrt(s.command_sq / n);
       search.push_back({{"vision_gain", gv},
                         {"altimeter_gain", ga},
-                        {"rms_command_error", rms_command},
+                        {"rms_command_error", std::sqrt(s.command_sq / n)},
                         {"position_rmse_m", std::sqrt(s.position_sq / n)},
                         {"velocity_rmse_mps", std::sqrt(s.velocity_sq / n)},
                         {"samples", s.samples}});
-      if (rms_command < clean_best) {
-        clean_best = rms_command;
-        clean_chosen = m.gains;
-      }
-      if ((!vision_gain || gv == *vision_gain) && rms_command < best) {
-        best = rms_command;
-        chosen = m.gains;
-      }
     }
   }
-  m.gains = chosen;
+  // The first grid row with the smallest command error among those allowed.
+  auto best_row = [&](bool pinned_only) {
+    const nlohmann::json* best = nullptr;
+    for (const nlohmann::json& g : search)
+      if ((!pinned_only || g["vision_gain"].get<double>() == vision_gain) &&
+          (best == nullptr ||
+           g["rms_command_error"].get<double>() < (*best)["rms_command_error"].get<double>()))
+        best = &g;
+    return *best;
+  };
+  const nlohmann::json& chosen = best_row(vision_gain > 0.0);
+  const nlohmann::json& clean = best_row(false);
+  m.gains = {chosen["vision_gain"].get<double>(), chosen["altimeter_gain"].get<double>()};
   m.report["gain_search"] = search;
-  m.report["vision_gain"] = chosen.vision;
-  m.report["altimeter_gain"] = chosen.altimeter;
-  m.report["clean_search_choice"] = {{"vision_gain", clean_chosen.vision},
-                                     {"altimeter_gain", clean_chosen.altimeter},
-                                     {"rms_command_error", clean_best}};
+  m.report["vision_gain"] = m.gains.vision;
+  m.report["altimeter_gain"] = m.gains.altimeter;
+  m.report["clean_search_choice"] = {{"vision_gain", clean["vision_gain"]},
+                                     {"altimeter_gain", clean["altimeter_gain"]},
+                                     {"rms_command_error", clean["rms_command_error"]}};
   return m;
 }
 

@@ -16,7 +16,6 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <vector>
 
 #include "sim/baseline_controller.hpp"
@@ -79,8 +78,8 @@ class NavigationFilter {
 // dead-reckoned estimate, `horizon_steps` after the last trusted frame, gives
 // the guidance law the command closest to the one on the true state.
 // `p_attack` (may be empty): the detector on a frame's features, by agent.
-// `vision_gain` (if set) pins the vision gain; the altimeter gain is still
-// chosen. The search scores clean flights alone, where the command error is
+// `vision_gain` (0: searched too) pins the vision gain; the altimeter gain is
+// still chosen. The search scores clean flights alone, where the command error is
 // nearly flat in the vision gain, and a gain that trusts each frame less
 // also moves less on the attacked frames before the first alarm
 // (docs/attacks-and-detector.md, "The navigation filter's vision gain").
@@ -90,7 +89,6 @@ using FrameMonitor = std::function<double(int step, int agent, const std::vector
 NavigationModel fit_navigation(sim::LandingEnv& env, VisionPolicy& policy,
                                const sim::BaselineController& guidance, int flights,
                                std::uint64_t first_seed, int horizon_steps,
-                               const FrameMonitor& p_attack = {},
-                               std::optional<double> vision_gain = std::nullopt);
+                               const FrameMonitor& p_attack = {}, double vision_gain = 0.0);
 
 }  // namespace jezero::trainer
