@@ -99,8 +99,8 @@ void register_experiment(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   t6->add_option("--out", o->out, "output folder")->capture_default_str();
   t6->add_flag("--frames", o->frames,
-               "also write OUT/table6_frames.csv: every monitored frame's P(attack), to judge an "
-               "alarm rule offline on the same flights");
+               "also write OUT/table6_frames.csv: every monitored frame's P(attack), its average "
+               "and the executive's verdict, to judge an alarm rule offline on the same flights");
   t6->callback([o] {
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, -1);

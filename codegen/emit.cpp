@@ -560,6 +560,11 @@ std::string api_header(const QFlight& q, const Emitted& e) {
       "// frame weighted kAlarmWeightQ15 / 2^15 (32768: the frame's own P;\n"
       "// target/alarm_filter.hpp).\n"
       "inline constexpr int32_t kAlarmWeightQ15 = {};\n"
+      "// It declares an attack when that average was above the agent's threshold in\n"
+      "// at least kAlarmAtLeast of the last kAlarmOfLast judged frames (1 of 1: the\n"
+      "// frame's own; target/alarm_filter.hpp).\n"
+      "inline constexpr int32_t kAlarmAtLeast = {};\n"
+      "inline constexpr int32_t kAlarmOfLast = {};\n"
       "inline constexpr double kThrustXyMaxN = {};              // N: Fx = a0 / 2^15 * "
       "kThrustXyMaxN\n"
       "inline constexpr double kThrustZMaxN = {};              // N: Fz = (a2 / 2^15 + 1) / 2 * "
@@ -600,7 +605,8 @@ std::string api_header(const QFlight& q, const Emitted& e) {
             "sat16(shap - shap_prev) (0 without shap_prev)"
           : " (shap_prev is not read)",
       q.detector_reads_change ? "true" : "false", q.detector_steps(), thr, q.alarm_weight_q15,
-      q.thrust_xy_max_n, q.thrust_z_max_n, 2 * e.gnc.words + 4 * wide_words(q),
+      q.alarm_at_least, q.alarm_of_last, q.thrust_xy_max_n, q.thrust_z_max_n,
+      2 * e.gnc.words + 4 * wide_words(q),
       2 * e.monitor.words + 4 * wide_words(q) + 8 * q.actions * q.features);
   return s;
 }

@@ -152,6 +152,9 @@ struct QFlight {
   TensorInfo shap_change_info;
   std::vector<QDetector> detectors;       // one for every agent, or one per agent
   std::int32_t alarm_weight_q15 = 32768;  // the executive's alarm average: newest frame's weight
+  // The executive's persistence check: an attack when at least alarm_at_least
+  // of the last alarm_of_last judged frames were above the threshold.
+  std::int32_t alarm_at_least = 1, alarm_of_last = 1;
   // The detectors read the A SHAP rows, then (when true) the A rows of their
   // change since the same agent's step before, saturated to int16
   // (nn::Bundle::detector_reads_change).

@@ -647,6 +647,8 @@ Quantised quantise(const nn::Bundle& b, const std::vector<FramePair>& calibratio
   }
 
   q.alarm_weight_q15 = static_cast<std::int32_t>(std::lround(b.alarm_average_weight * 32768.0));
+  q.alarm_at_least = b.alarm_at_least;
+  q.alarm_of_last = b.alarm_of_last;
   q.detector_reads_change = b.detector_reads_change;
   // Detectors: one for every agent, or agent k's own, each calibrated on
   // the SHAP matrices of the agents it watches.

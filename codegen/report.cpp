@@ -336,8 +336,10 @@ std::string report_markdown(const Quantised& qz, const Emitted& e, const ErrorFi
   }
   s += fmt::format(
       "The executive alarms on an exponential average of P(attack), the newest frame weighted "
-      "{} / 32768 (target/alarm_filter.hpp{}).\n\n",
-      q.alarm_weight_q15, q.alarm_weight_q15 == 32768 ? ": no averaging" : "");
+      "{} / 32768 (target/alarm_filter.hpp{}), when it was above the agent's threshold in at "
+      "least {} of the last {} judged frames{}.\n\n",
+      q.alarm_weight_q15, q.alarm_weight_q15 == 32768 ? ": no averaging" : "", q.alarm_at_least,
+      q.alarm_of_last, q.alarm_of_last == 1 ? " (each frame's own)" : "");
   tensor_table(s, ts);
   return s;
 }

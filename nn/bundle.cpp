@@ -230,6 +230,10 @@ void write_bundle(const fs::path& dir, Bundle& b) {
       throw std::invalid_argument("write_bundle: detector " + d.file + " threshold not in (0, 1)");
     if (!(b.alarm_average_weight >= 1.0 / 32768.0 && b.alarm_average_weight <= 1.0))
       throw std::invalid_argument("write_bundle: alarm_average_weight not in [1/32768, 1]");
+    if (!(b.alarm_at_least >= 1 && b.alarm_at_least <= b.alarm_of_last &&
+          b.alarm_of_last <= kMaxAlarmFrames))
+      throw std::invalid_argument("write_bundle: alarm k of n not 1 <= k <= n <= " +
+                                  std::to_string(kMaxAlarmFrames));
     if (d.graph.inputs.empty() || d.graph.inputs.front().shape.empty() ||
         d.graph.inputs.front().shape.front() != b.detector_steps())
       throw std::invalid_argument("write_bundle: detector " + d.file +
@@ -292,6 +296,7 @@ void write_bundle(const fs::path& dir, Bundle& b) {
               {"output", kAttackProb},
               {"thresholds", thresholds},
               {"alarm_average_weight", b.alarm_average_weight},
+              {"alarm_k_of_n", {b.alarm_at_least, b.alarm_of_last}},
               {"reads", b.detector_reads_change ? "shap_and_change" : "shap"}}},
             {"training",
              {{"command", b.training.command},
@@ -497,6 +502,21 @@ Bundle read_bundle(const fs::path& dir) {
     if (reads != "shap" && reads != "shap_and_change")
       r.fail("detector.reads", "expected \"shap\" or \"shap_and_change\", got \"" + reads + "\"");
     b.detector_reads_change = reads == "shap_and_change";
+  }
+  if (b.format_version >= 9) {
+    const std::string expected =
+        "[k, n]: integers with 1 <= k <= n <= " + std::to_string(kMaxAlarmFrames);
+    const json& kn = r.at(det, "alarm_k_of_n", "detector.");
+    if (!kn.is_array() || kn.size() != 2 || !kn[0].is_number_integer() ||
+        !kn[1].is_number_integer())
+      r.fail("detector.alarm_k_of_n", "expected " + expected);
+    b.alarm_at_least = kn[0].get<int>();
+    b.alarm_of_last = kn[1].get<int>();
+    if (!(b.alarm_at_least >= 1 && b.alarm_at_least <= b.alarm_of_last &&
+          b.alarm_of_last <= kMaxAlarmFrames))
+      r.fail("detector.alarm_k_of_n", "expected " + expected + ", got [" +
+                                          std::to_string(b.alarm_at_least) + ", " +
+                                          std::to_string(b.alarm_of_last) + "]");
   }
   for (std::size_t i = 0; i < thresholds.size(); ++i)
     if (!(thresholds[i] > 0.0 && thresholds[i] < 1.0))

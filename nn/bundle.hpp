@@ -20,9 +20,11 @@
 
 namespace jezero::nn {
 
-inline constexpr int kBundleFormatVersion = 8;
+inline constexpr int kBundleFormatVersion = 9;
 // Largest frame gap an agent may have (sim::kMaxFrameGapSteps is the same).
 inline constexpr int kMaxFrameGapSteps = 50;
+// Largest alarm_of_last (target::kMaxAlarmFrames is the same: a uint16 history).
+inline constexpr int kMaxAlarmFrames = 16;
 // Oldest format read_bundle accepts (1: one background for all agents).
 inline constexpr int kBundleOldestFormatVersion = 1;
 inline constexpr const char* kBundleFormat = "jezero-model-bundle";
@@ -103,6 +105,12 @@ struct Bundle {
   // the agent's detector's threshold; this is the newest frame's weight in
   // (0, 1] (1: no averaging, the frame's own P; format 6, before always 1).
   double alarm_average_weight = 1.0;
+  // The executive declares an attack when at least alarm_at_least of the
+  // last alarm_of_last judged frames were above the threshold (on that
+  // average); 1 of 1 is the frame's own decision (format 9, before always).
+  // 1 <= at_least <= of_last <= kMaxAlarmFrames.
+  int alarm_at_least = 1;
+  int alarm_of_last = 1;
   // The detectors read the step's SHAP matrix (3 LSTM steps, the paper's)
   // or, when true, then its change since the step before (3 more steps:
   // the rows of phi_t - phi_(t-1), phi_(t-1) the same agent's, or phi_t at

@@ -236,6 +236,10 @@ struct DetectorParams {
   // The executive's alarm is on an exponential average of P(attack), this
   // the newest frame's weight (1: no averaging); exported into the bundle.
   double alarm_average_weight{};
+  // ...and declares an attack when at least the first of the last `second`
+  // judged frames were above the threshold ([1, 1]: each frame's own);
+  // exported into the bundle.
+  int alarm_at_least{}, alarm_of_last{};
   // What the detector reads each step: "shap" (the frame's A x F matrix, the
   // paper's) or "shap_and_change" (also its change since the step before:
   // 2 A LSTM steps); exported into the bundle.

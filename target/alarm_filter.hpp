@@ -30,4 +30,26 @@ struct AlarmFilter {
   }
 };
 
+// The executive's persistence check (docs/integer-spec.md, "Alarm
+// persistence"): an attack is declared when at least k of the last n judged
+// frames were above the threshold, so that one frame a benign perturbation
+// lifts does not raise the alarm, while an attack, which lifts frame after
+// frame, raises it within k frames. k = n = 1 is the frame's own decision.
+inline constexpr int kMaxAlarmFrames = 16;  // the largest n: the history is one uint16
+
+struct AlarmPersistence {
+  std::uint32_t history = 0;  // bit i: the frame judged i frames ago was above the threshold
+
+  // The newest frame's verdict; 1 <= k <= n <= kMaxAlarmFrames.
+  constexpr bool update(bool above, std::int32_t k, std::int32_t n) {
+    const std::uint32_t window = (std::uint32_t{1} << static_cast<std::uint32_t>(n)) - 1U;
+    history = ((history << 1U) | static_cast<std::uint32_t>(above)) & window;
+    std::int32_t count = 0;
+    for (int i = 0; i < kMaxAlarmFrames; ++i)
+      count += static_cast<std::int32_t>((history >> static_cast<std::uint32_t>(i)) & 1U);
+    return count >= k;
+  }
+  constexpr void reset() { history = 0; }
+};
+
 }  // namespace jezero::target

@@ -29,6 +29,7 @@ void GncTask::activate(std::int32_t altitude_cm, GncCommand& out) {
     decision_valid_ = true;
   }
   out.decision_valid = decision_valid_;
+  out.suspect = decision_valid_ && last_decision_.above;
   out.attack = decision_valid_ && last_decision_.attack;
   out.p_attack_q15 = decision_valid_ ? last_decision_.p_attack_q15 : std::int16_t{0};
   out.decision_age = decision_valid_ ? cycle_ - last_decision_.cycle : 0U;
@@ -52,12 +53,15 @@ bool MonitorTask::activate() {
   before_cycle_ = in.cycle;
   for (int i = 0; i < gen::kActions * gen::kFeatures; ++i) before_[i] = d.shap[i];
   // The decision is on the average of P, at the agent's detector's
-  // threshold; a refused agent (status != 0) leaves the average alone.
+  // threshold, confirmed by k of the last n judged frames; a refused agent
+  // (status != 0) leaves the average and the history alone.
   if (d.status == 0) {
     d.p_average_q15 = filter_.update(d.p_attack_q15, gen::kAlarmWeightQ15);
-    d.attack = d.p_average_q15 > gen::kAttackThresholdQ15[in.agent - 1];
+    d.above = d.p_average_q15 > gen::kAttackThresholdQ15[in.agent - 1];
+    d.attack = persistence_.update(d.above, gen::kAlarmAtLeast, gen::kAlarmOfLast);
   } else {
     d.p_average_q15 = 0;
+    d.above = false;
     d.attack = false;
   }
   last_ = d;

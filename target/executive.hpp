@@ -39,7 +39,12 @@ struct DecisionMessage {
   std::int32_t status = 0;         // monitor_step's: 0, or kErrBadAgent
   std::int16_t p_attack_q15 = 0;   // P(attack) of this frame, Q15
   std::int16_t p_average_q15 = 0;  // its exponential average (kAlarmWeightQ15), Q15
-  bool attack = false;             // p_average above the agent's detector's threshold
+  // p_average above the agent's detector's threshold: this frame is suspect
+  // (navigation should not use it).
+  bool above = false;
+  // The alarm: above in at least kAlarmAtLeast of the last kAlarmOfLast
+  // judged frames (target::AlarmPersistence).
+  bool attack = false;
   std::int16_t shap[gen::kActions * gen::kFeatures] = {};  // Q(kShapFrac), for telemetry
 };
 
@@ -56,6 +61,7 @@ struct GncCommand {
   std::int16_t actions_q15[gen::kActions] = {};  // [-1, 1] at Q15 (docs/codegen.md thrust map)
   // The newest decision the monitor has handed back (valid once one exists).
   bool decision_valid = false;
+  bool suspect = false;  // the judged frame was above the threshold
   bool attack = false;
   std::int16_t p_attack_q15 = 0;
   std::uint32_t decision_age = 0;  // activations since the judged features (1 = last cycle's)
@@ -107,16 +113,18 @@ class MonitorTask {
   // Cycles the GNC task ran that the monitor never judged (it fell behind).
   std::uint32_t skipped() const { return skipped_; }
   const DecisionMessage& last() const { return last_; }
-  // Harness support: the next descent starts the alarm average again, and
-  // its first judgement has no step before.
+  // Harness support: the next descent starts the alarm average and its
+  // persistence check again, and its first judgement has no step before.
   void restart() {
     filter_.reset();
+    persistence_.reset();
     before_valid_ = false;
   }
 
  private:
   Links& links_;
   AlarmFilter filter_{};
+  AlarmPersistence persistence_{};
   // The last judged matrix: the detector reads the change since it when it
   // was the same agent's, one GNC cycle before (kDetectorReadsChange).
   std::int16_t before_[gen::kActions * gen::kFeatures] = {};

@@ -29,5 +29,6 @@ add_library(jezero_trainer
   vision_policy.cpp
   ensemble.cpp)
 target_include_directories(jezero_trainer PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(jezero_trainer PUBLIC jezero_sim jezero_nn jezero_common nlohmann_json::nlohmann_json)
+# jezero_target: the executive's alarm rule (target/alarm_filter.hpp), flown in the loop as in flight.
+target_link_libraries(jezero_trainer PUBLIC jezero_sim jezero_nn jezero_common jezero_target nlohmann_json::nlohmann_json)
 jezero_warnings(jezero_trainer)

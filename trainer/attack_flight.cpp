@@ -1,11 +1,13 @@
 #include "trainer/attack_flight.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
 
 #include "nn/export.hpp"
 #include "nn/tensor.hpp"
+#include "target/alarm_filter.hpp"
 #include "trainer/bundle_scenario.hpp"
 #include "trainer/shap_dataset.hpp"
 
@@ -32,6 +34,8 @@ std::vector<nn::Detector<float>> bundle_detectors(const nn::Bundle& b) {
 DetectorMonitor::DetectorMonitor(const nn::Bundle& b)
     : detectors_(bundle_detectors(b)),
       alarm_weight_(b.alarm_average_weight),
+      alarm_at_least_(b.alarm_at_least),
+      alarm_of_last_(b.alarm_of_last),
       reads_change_(b.detector_reads_change) {
   for (const nn::AgentModel& a : b.agents) {
     of_agent_.push_back(b.detector_index(a.index));
@@ -83,8 +87,10 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
   Eigen::Vector3d trusted = Eigen::Vector3d::Zero();
   bool have_trusted = false;
   int distrust_left = 0, alarms_in_row = 0;
-  // The executive's average of P (target/alarm_filter.hpp), from the first monitored frame.
+  // The executive's average of P and its persistence check
+  // (target/alarm_filter.hpp), from the first monitored frame.
   double p_average = std::numeric_limits<double>::quiet_NaN();
+  target::AlarmPersistence persistence;
   while (!env.done() && (o.stop_at_step < 0 || env.steps() < o.stop_at_step)) {
     FrameRecord fr;
     fr.step = env.steps();
@@ -106,16 +112,22 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
                       ? fr.p_attack
                       : p_average + o.monitor->alarm_weight() * (fr.p_attack - p_average);
       fr.p_average = p_average;
-      fr.alarm = p_average > o.monitor->threshold(fr.agent);
+      fr.above = p_average > o.monitor->threshold(fr.agent);
+      fr.alarm =
+          persistence.update(fr.above, o.monitor->alarm_at_least(), o.monitor->alarm_of_last());
     }
-    const bool suspect =
-        fr.alarm && (std::isnan(o.recovery_threshold) || fr.p_average > o.recovery_threshold);
-    alarms_in_row = suspect ? alarms_in_row + 1 : 0;
-    const bool band_recovers = ((o.recovery_bands >> (fr.agent - 1)) & 1u) != 0;
-    if (o.recovery != Recovery::kNone && band_recovers && suspect &&
-        (distrust_left > 0 || alarms_in_row >= o.confirm_alarms))
+    const bool floor_passed =
+        std::isnan(o.recovery_threshold) || fr.p_average > o.recovery_threshold;
+    const bool suspect = fr.above && floor_passed;
+    const bool alarm = fr.alarm && floor_passed;
+    alarms_in_row = alarm ? alarms_in_row + 1 : 0;
+    const bool recovers =
+        o.recovery != Recovery::kNone && ((o.recovery_bands >> (fr.agent - 1)) & 1u) != 0;
+    if (recovers && alarm && (distrust_left > 0 || alarms_in_row >= o.confirm_alarms))
       distrust_left = o.distrust_steps;
-    const bool distrust = distrust_left > 0;
+    // A suspect frame is not flown either, even before an alarm confirms
+    // it: the executive flies its recovery command for that step.
+    const bool distrust = distrust_left > 0 || (recovers && suspect);
     // The altimeter that chooses the agent is not the camera: it always corrects.
     const double altitude_m = env.state().p_m.z();
     if (o.navigation != nullptr) {
@@ -136,7 +148,7 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
         a = o.guidance->action(o.navigation->estimate(), env.v0_mps());
         fr.distrusted = true;
       }
-      --distrust_left;
+      distrust_left = std::max(0, distrust_left - 1);
     } else {
       trusted = a;
       have_trusted = true;

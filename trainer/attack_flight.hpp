@@ -2,8 +2,11 @@
 // Flying a bundle's agents with the camera tampered with and the attack
 // detector in the loop (paper Fig. 10): per step the active agent acts on the
 // pair it receives, DeepSHAP explains its features against that agent's
-// background, the detector gives P(attack). With recovery on, a detection
-// confirmed by `confirm_alarms` in a row makes the executive stop trusting the
+// background, the detector gives P(attack). The executive's alarm is the
+// bundle's rule: at least k of the last n frames with the average of P above
+// the agent's threshold. A frame above it never reaches the navigation
+// filter. With recovery on, an alarm confirmed by `confirm_alarms` in a row
+// makes the executive stop trusting the
 // camera for `distrust_steps` steps (renewed while the detector keeps
 // firing): it either holds its last trusted
 // command, or flies the guidance law on its navigation filter's estimate,
@@ -66,12 +69,17 @@ class DetectorMonitor {
   // The executive alarms on an exponential average of P, the newest
   // frame's weight this (the bundle's alarm_average_weight; 1: none).
   double alarm_weight() const { return alarm_weight_; }
+  // ...and declares an attack when at least alarm_at_least() of the last
+  // alarm_of_last() frames were above the threshold (the bundle's).
+  int alarm_at_least() const { return alarm_at_least_; }
+  int alarm_of_last() const { return alarm_of_last_; }
 
  private:
   std::vector<nn::Detector<float>> detectors_;
   std::vector<std::size_t> of_agent_;  // [k - 1]: the detector that watches agent k
   std::vector<double> threshold_;      // [k - 1]: agent k's detector's
   double alarm_weight_ = 1.0;
+  int alarm_at_least_ = 1, alarm_of_last_ = 1;
   bool reads_change_ = false;
   nn::Detector<float>::Pass pass_;
   nn::Mat<float> column_;
@@ -87,7 +95,8 @@ struct FrameRecord {
   // The average of p_attack over this flight's monitored frames
   // (DetectorMonitor::alarm_weight), which the alarm compares.
   double p_average = std::numeric_limits<double>::quiet_NaN();
-  bool alarm = false;
+  bool above = false;           // p_average above the agent's threshold: this frame is suspect
+  bool alarm = false;           // the executive's verdict: k of the last n frames above it
   bool distrusted = false;      // the executive flew its recovery command
   std::vector<float> features;  // when keep_features
 };
@@ -106,15 +115,16 @@ struct LoopOptions {
   bool monitor_only_in_window = false;  // skip SHAP outside the window (cost)
   Recovery recovery = Recovery::kNone;
   int distrust_steps = 0;  // after a confirmed alarm
-  // Consecutive alarms that confirm an attack (a persistence check against
-  // the detector's isolated false alarms); while distrusting, one renews.
+  // Consecutive alarms that start the distrust (a persistence check against
+  // the detector's isolated false alarms); while distrusting, one renews. A
+  // suspect frame is never flown: its step flies the recovery command.
   int confirm_alarms = 1;
   // The agent bands (bit k - 1: agent k) in which an alarm makes the
   // executive distrust the camera; elsewhere the agents fly on.
   unsigned recovery_bands = 0b111;
-  // The executive counts an alarm (FrameRecord::alarm, at the agent's
-  // detector threshold) only when P(attack) is above this floor too (NaN:
-  // no floor).
+  // The executive counts a frame as suspect (FrameRecord::above, at the
+  // agent's detector threshold) only when P(attack) is above this floor too
+  // (NaN: no floor).
   double recovery_threshold = std::numeric_limits<double>::quiet_NaN();
   // kDeadReckoning: the filter (it also runs, unused, under the other modes
   // when given) and the law flown on its estimate.

@@ -318,7 +318,7 @@ double threshold_for_false_alarms(const std::vector<float>& negatives, double fa
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
                       const std::map<std::string, double>& figures,
-                      const std::vector<double>& thresholds, double alarm_average_weight,
+                      const std::vector<double>& thresholds, const AlarmRule& alarm,
                       bool reads_change) {
   nn::Bundle b = nn::read_bundle(bundle_dir);
   b.detector_reads_change = reads_change;
@@ -333,7 +333,9 @@ void export_detectors(const std::filesystem::path& bundle_dir,
                            thresholds.empty() ? 0.5 : thresholds[k]});
   }
   for (const auto& [k, v] : figures) b.training.evaluation[k] = v;
-  b.alarm_average_weight = alarm_average_weight;
+  b.alarm_average_weight = alarm.average_weight;
+  b.alarm_at_least = alarm.at_least;
+  b.alarm_of_last = alarm.of_last;
   const std::filesystem::path dir = std::filesystem::absolute(bundle_dir).lexically_normal();
   const std::filesystem::path fresh = dir.string() + ".new", old = dir.string() + ".old";
   std::filesystem::remove_all(fresh);
@@ -592,6 +594,7 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
                    : "the sigmoid's midpoint"},
       {"per_detector", per_detector},
       {"alarm_average_weight", sc.detector.alarm_average_weight},
+      {"alarm_k_of_n", {sc.detector.alarm_at_least, sc.detector.alarm_of_last}},
       {"validation", binary_metrics(p_val, y_val_exported, thr_val).to_json()},
       {"test", binary_metrics(p_test, y_test_exported, thr_test).to_json()}};
   report["exported_threshold"] = thr_j;
@@ -608,13 +611,16 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
     }
     train_acc = sum / n;
   }
-  export_detectors(bundle_dir, export_agents ? per_agent_nets : std::vector{shared.fit.net},
-                   {{"detector_train_accuracy", train_acc},
-                    {"detector_test_accuracy", exported[test_key]["accuracy"]},
-                    {"detector_test_accuracy_at_threshold", thr_j["test"]["accuracy"]},
-                    {"detector_test_fpr_at_threshold", thr_j["test"]["fpr"]},
-                    {"detector_test_auroc", exported[test_key]["auroc"]}},
-                   alarm_thr, sc.detector.alarm_average_weight, change);
+  export_detectors(
+      bundle_dir, export_agents ? per_agent_nets : std::vector{shared.fit.net},
+      {{"detector_train_accuracy", train_acc},
+       {"detector_test_accuracy", exported[test_key]["accuracy"]},
+       {"detector_test_accuracy_at_threshold", thr_j["test"]["accuracy"]},
+       {"detector_test_fpr_at_threshold", thr_j["test"]["fpr"]},
+       {"detector_test_auroc", exported[test_key]["auroc"]}},
+      alarm_thr,
+      {sc.detector.alarm_average_weight, sc.detector.alarm_at_least, sc.detector.alarm_of_last},
+      change);
   write_file_atomic(data_dir / "detector_report.json", report.dump(2) + "\n");
   spdlog::info(
       "detector: shared test accuracy {:.2f}% (train {:.2f}%), AUROC {:.4f}; per agent {:.2f}%; "

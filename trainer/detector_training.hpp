@@ -100,12 +100,17 @@ nlohmann::json train_detectors(const sim::Scenario& sc, const std::filesystem::p
 // nets[k - 1] for agent k. Writes the new bundle next to it and swaps the
 // folders, so a reader sees the old or the new bundle, whole. thresholds[k]
 // is nets[k]'s alarm threshold; none given, each is the sigmoid's midpoint.
-// alarm_average_weight: the executive's average of P; reads_change: the
-// nets read the SHAP rows and then their change (nn::Bundle's).
+// alarm: the executive's rule on P (nn::Bundle's alarm_average_weight,
+// alarm_at_least, alarm_of_last); reads_change: the nets read the SHAP rows
+// and then their change (nn::Bundle's).
+struct AlarmRule {
+  double average_weight = 1.0;
+  int at_least = 1, of_last = 1;
+};
 void export_detectors(const std::filesystem::path& bundle_dir,
                       const std::vector<nn::Detector<float>>& nets,
                       const std::map<std::string, double>& figures,
-                      const std::vector<double>& thresholds = {}, double alarm_average_weight = 1.0,
+                      const std::vector<double>& thresholds = {}, const AlarmRule& alarm = {},
                       bool reads_change = false);
 
 // The alarm threshold that lets at most `false_alarms` of the negatives'

@@ -33,10 +33,13 @@ const std::map<double, std::pair<double, double>> kPaper = {{20, {0.0, 0.9964}},
                                                             {5, {0.40, 0.9894}},
                                                             {1, {1.0, 0.840}}};
 
+// The executive's verdicts (FrameRecord::alarm, the bundle's k of n) give
+// Eq. 26, TPR and FPR; the scores beside them the threshold-free figures.
 struct Tally {
   std::vector<float> p, y;        // every monitored frame
   std::vector<double> threshold;  // of the detector that saw it
   int correct = 0, frames = 0;
+  int true_alarms = 0, attacked = 0, false_alarms = 0, clean = 0;
   void add(const LoopResult& r, const DetectorMonitor& m) {
     for (const FrameRecord& f : r.frames) {
       if (std::isnan(f.p_attack)) continue;
@@ -45,8 +48,12 @@ struct Tally {
       threshold.push_back(m.threshold(f.agent));
       correct += f.alarm == f.attacked ? 1 : 0;
       ++frames;
+      (f.attacked ? true_alarms : false_alarms) += f.alarm ? 1 : 0;
+      ++(f.attacked ? attacked : clean);
     }
   }
+  double tpr() const { return attacked > 0 ? static_cast<double>(true_alarms) / attacked : 0.0; }
+  double fpr() const { return clean > 0 ? static_cast<double>(false_alarms) / clean : 0.0; }
 };
 
 // The benign rows' control: the window is judged, the frames are left as
@@ -59,13 +66,14 @@ class UntouchedCamera : public sim::CameraTamper {
 // One CSV row per monitored frame (Table6Options::frames_csv).
 struct FrameLog {
   bool on;
-  std::string csv = "kind,eps_255,seed,step,agent,attacked,p_attack\n";
+  // p_average: what the threshold compares; alarm: the executive's verdict.
+  std::string csv = "kind,eps_255,seed,step,agent,attacked,p_attack,p_average,alarm\n";
   void add(const std::string& kind, double eps_255, std::uint64_t seed, const LoopResult& r) {
     if (!on) return;
     for (const FrameRecord& f : r.frames) {
       if (std::isnan(f.p_attack)) continue;
-      csv += fmt::format("{},{:g},{},{},{},{},{:.6g}\n", kind, eps_255, seed, f.step, f.agent,
-                         f.attacked ? 1 : 0, f.p_attack);
+      csv += fmt::format("{},{:g},{},{},{},{},{:.9g},{:.9g},{}\n", kind, eps_255, seed, f.step,
+                         f.agent, f.attacked ? 1 : 0, f.p_attack, f.p_average, f.alarm ? 1 : 0);
     }
   }
 };
@@ -302,14 +310,14 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
          fgsm.frames > 0 ? static_cast<double>(fgsm.correct) / fgsm.frames : 0.0},
         {"frames", fgsm.frames},
         {"attacked_frames", attacked_frames},
-        {"tpr", m.tpr},
-        {"fpr", m.fpr},
+        {"tpr", fgsm.tpr()},
+        {"fpr", fgsm.fpr()},
         {"auroc", m.auroc},
         {"tpr_at_1pct_fpr", m.tpr_at_1pct_fpr},
         {"false_alarms", false_alarms_json(fa_phase, fa_agent)},
         {"detection_delay_steps", to_json(ds)},
         {"attacks_never_detected", missed},
-        {"pgd_tpr", mp.tpr},
+        {"pgd_tpr", pgd.tpr()},
         {"action_shift_fgsm", attacked_frames > 0 ? shift_fgsm / attacked_frames : 0.0},
         {"action_shift_random_noise", attacked_frames > 0 ? shift_noise / attacked_frames : 0.0},
         {"action_shift_pgd", pgd_attacked > 0 ? shift_pgd / pgd_attacked : 0.0},
@@ -415,6 +423,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
           {"recovery_hold_steps", dp.recovery_hold_steps},
           {"recovery", "dead reckoning"},
           {"confirm_alarms", o.confirm_alarms},
+          {"alarm_k_of_n", {b.alarm_at_least, b.alarm_of_last}},
           {"recovery_bands", o.recovery_bands},
           {"recovery_false_alarms", o.recovery_false_alarms},
           {"recovery_threshold", recovery_threshold},
@@ -484,6 +493,12 @@ std::string table6_markdown(const nlohmann::json& r) {
       pct(a["landing_success_holding_command"].get<double>()),
       pct(a["detection_accuracy"].get<double>()), a["auroc"].get<double>(),
       pct(a["tpr_at_1pct_fpr"].get<double>()));
+  const auto& kn = r["alarm_k_of_n"];
+  s += fmt::format(
+      "\nA verdict (Eq. 26, TPR, FPR, false alarms, delay) is the executive's: an attack when "
+      "P(attack) was above the agent's threshold in at least {} of the last {} judged frames "
+      "(the bundle's detector.alarm_k_of_n{}).\n",
+      kn[0].get<int>(), kn[1].get<int>(), kn[1].get<int>() == 1 ? ": each frame's own" : "");
   s += "\nWhere the FPR's false alarms are (clean frames of the FGSM flights): before the "
        "attack, after it (the camera clean again, the lander where the attack left it), and by "
        "the agent flying. After it: within one window's length of its end, and later.\n\n| eps "

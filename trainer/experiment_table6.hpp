@@ -39,8 +39,9 @@ struct Table6Options {
   // navigation_filter.hpp).
   std::optional<double> vision_gain;
   // If set, every monitored frame of the FGSM, PGD and benign flights (kind,
-  // eps, seed, step, agent, attacked, P(attack)) goes to this CSV, so that an
-  // alarm rule can be judged offline on the same flights.
+  // eps, seed, step, agent, attacked, P(attack), its average, the verdict)
+  // goes to this CSV, so that an alarm rule can be judged offline on the
+  // same flights.
   std::filesystem::path frames_csv;
 };
 

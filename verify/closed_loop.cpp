@@ -144,6 +144,8 @@ ClosedLoop::ClosedLoop(const sim::Scenario& sc, std::shared_ptr<const sim::Terra
     detector_of_.push_back(bundle.detector_index(a.index));
     threshold_.push_back(bundle.detector_threshold(a.index));
     alarm_weight_ = bundle.alarm_average_weight;
+    alarm_at_least_ = bundle.alarm_at_least;
+    alarm_of_last_ = bundle.alarm_of_last;
     reads_change_ = bundle.detector_reads_change;
     heads_.push_back(nn::actor_head_from_graph(a.graph, a.file));
     backgrounds_.push_back(a.background);
@@ -171,9 +173,10 @@ ClosedLoop::FloatDecision ClosedLoop::float_detector(int agent, const std::vecto
   return {p, p > threshold_.at(static_cast<std::size_t>(agent - 1))};
 }
 
-bool ClosedLoop::FloatAlarm::update(double p, double weight, double threshold) {
+bool ClosedLoop::FloatAlarm::update(double p, double weight, double threshold, int at_least,
+                                    int of_last) {
   average = std::isnan(average) ? p : average + weight * (p - average);
-  return average > threshold;
+  return persistence.update(average > threshold, at_least, of_last);
 }
 
 EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
@@ -193,6 +196,7 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
   // The executive's decision on both sides: the average of P from this
   // descent's first judged step, at the agent's detector's threshold.
   target::AlarmFilter fixed_alarm;
+  target::AlarmPersistence fixed_persistence;
   FloatAlarm float_alarm;
   const shim::FlightConstants& c = lib_.constants();
   // The matrices the detectors judged last, and where: a detector that reads
@@ -244,10 +248,12 @@ EpisodeResult ClosedLoop::fly(std::int64_t run, std::uint64_t seed, Pilot pilot,
       before_fixed_agent = fixed_agent;
       before_float_agent = agent;
       if (judged) {
-        const bool fixed_attack =
-            fixed_alarm.update(p_q15, c.alarm_weight_q15) > c.attack_threshold_q15[fixed_agent - 1];
+        const bool fixed_attack = fixed_persistence.update(
+            fixed_alarm.update(p_q15, c.alarm_weight_q15) > c.attack_threshold_q15[fixed_agent - 1],
+            c.alarm_at_least, c.alarm_of_last);
         fd.attack = float_alarm.update(fd.p_attack, alarm_weight_,
-                                       threshold_.at(static_cast<std::size_t>(agent - 1)));
+                                       threshold_.at(static_cast<std::size_t>(agent - 1)),
+                                       alarm_at_least_, alarm_of_last_);
         ++t.detector_steps;
         t.detector_agree += fd.attack == fixed_attack ? 1 : 0;
         t.float_flags += fd.attack ? 1 : 0;

@@ -19,6 +19,7 @@
 #include "nn/networks.hpp"
 #include "nn/runner.hpp"
 #include "sim/landing_env.hpp"
+#include "target/alarm_filter.hpp"
 #include "trainer/attack_gradient.hpp"
 #include "trainer/vision_policy.hpp"
 #include "verify/attack.hpp"
@@ -89,10 +90,12 @@ class ClosedLoop {
   // change of zero), read when the bundle's detectors read the change.
   FloatDecision float_detector(int agent, const std::vector<float>& features,
                                const std::vector<double>* before, std::vector<double>& phi_out);
-  // The float twin of target::AlarmFilter (NaN: no frame yet this descent).
+  // The float twin of target::AlarmFilter (NaN: no frame yet this descent)
+  // and the same persistence check on its verdicts.
   struct FloatAlarm {
     double average = std::numeric_limits<double>::quiet_NaN();
-    bool update(double p, double weight, double threshold);
+    target::AlarmPersistence persistence;
+    bool update(double p, double weight, double threshold, int at_least, int of_last);
   };
 
   sim::LandingEnv env_;
@@ -106,8 +109,9 @@ class ClosedLoop {
   std::vector<std::size_t> detector_of_;
   std::vector<nn::Background> backgrounds_;  // agent k's DeepSHAP background
   std::vector<double> threshold_;
-  double alarm_weight_ = 1.0;  // the bundle's alarm_average_weight
-  bool reads_change_ = false;  // the bundle's detector_reads_change
+  double alarm_weight_ = 1.0;                   // the bundle's alarm_average_weight
+  int alarm_at_least_ = 1, alarm_of_last_ = 1;  // the bundle's alarm_k_of_n
+  bool reads_change_ = false;                   // the bundle's detector_reads_change
   nn::ActionScaling scaling_;
   trainer::FrameActor frame_actor_;  // the band's own network: its features are explained
   trainer::FrameActor draw_actor_;   // scratch for the draws (trainer::mean_action)

@@ -89,20 +89,48 @@ PY
 # Detectors that read the change since the step before: the bundle says so,
 # Table 5 and table6 feed them the frame before, and the generated flight
 # code reads it.
-sed -e 's/^input = .*/input = "shap_and_change"/' "$work/configs/tiny.toml" > "$work/configs/change.toml"
+# They also declare an attack on 2 of the last 3 frames above the threshold
+# (alarm_k_of_n), which the bundle, the flight code and table6 carry.
+sed -e 's/^input = .*/input = "shap_and_change"/' -e 's/^alarm_k_of_n = .*/alarm_k_of_n = [2, 3]/' \
+    "$work/configs/tiny.toml" > "$work/configs/change.toml"
 cp -r "$work/bundle" "$work/bundle-change"
 "$jezero" train-detector "$work/bundle-change" --scenario "$work/configs/change.toml" --data "$work/data" --stage detector
 grep -q '"reads": "shap_and_change"' "$work/bundle-change/manifest.json"
+python3 -c 'import json,sys; d=json.load(open(sys.argv[1]))["detector"]; assert d["alarm_k_of_n"] == [2, 3], d' \
+    "$work/bundle-change/manifest.json"
 grep -q '"input": "shap_and_change"' "$work/data/detector_report.json"
 "$jezero" experiment table5 "$work/bundle-change" --data "$work/data" --out "$work/out-change" > /dev/null
 # --vision-gain pins the navigation filter's vision gain over the scenario's
 # recovery_vision_gain; the altimeter gain is still chosen, and the whole
 # grid is still scored, with what the clean flights alone would choose.
 "$jezero" experiment table6 "$work/bundle-change" --scenario "$work/configs/change.toml" --navigation-flights 2 \
-    --vision-gain 0.15 --out "$work/out-change" > /dev/null
-python3 - "$work/out-change/table6.json" <<'PY'
-import json, sys
-nav = json.load(open(sys.argv[1]))["navigation"]
+    --vision-gain 0.15 --out "$work/out-change" --frames > /dev/null
+python3 - "$work/out-change" <<'PY'
+import collections, csv, json, sys
+t6 = json.load(open(sys.argv[1] + "/table6.json"))
+nav = t6["navigation"]
+# The verdicts are 2 of the last 3 frames whose average of P is above the
+# agent's threshold, from a descent's first monitored frame; Eq. 26 and
+# the benign false alarms count them.
+assert t6["alarm_k_of_n"] == [2, 3], t6["alarm_k_of_n"]
+flights = collections.defaultdict(list)
+for x in csv.DictReader(open(sys.argv[1] + "/table6_frames.csv")):
+    flights[(x["kind"], x["eps_255"], x["seed"])].append(x)
+correct = collections.Counter()
+for (kind, eps, _), frames in flights.items():
+    history = []
+    for x in sorted(frames, key=lambda x: int(x["step"])):
+        th = t6["thresholds"]  # one per detector: one for all agents, or agent k's
+        history.append(float(x["p_average"]) > th[int(x["agent"]) - 1 if len(th) > 1 else 0])
+        assert int(x["alarm"]) == (sum(history[-3:]) >= 2), x
+        if kind == "fgsm":
+            correct[eps] += int(x["alarm"]) == int(x["attacked"])
+for r in t6["rows"]:
+    assert correct["%g" % r["eps_255"]] == round(r["detection_accuracy"] * r["frames"]), r
+for b in t6["benign"]:
+    alarms = sum(int(x["alarm"]) for k, fr in flights.items() if k[0] == b["perturbation"]
+                 for x in fr if x["attacked"] == "1")
+    assert alarms == b["alarms"], (b["perturbation"], alarms, b["alarms"])
 assert nav["vision_gain"] == 0.15 and nav["vision_gain_from"] == "--vision-gain", nav
 gains = {g["vision_gain"] for g in nav["gain_search"]}
 assert 0.15 in gains and len(gains) > 1, gains
@@ -113,6 +141,7 @@ assert min(g["rms_command_error"] for g in pinned) == min(
     g["rms_command_error"] for g in pinned if g["altimeter_gain"] == nav["altimeter_gain"])
 PY
 grep -q "(from --vision-gain)" "$work/out-change/table6.md"
+grep -q "in at least 2 of the last 3 judged frames" "$work/out-change/table6.md"
 if "$jezero" experiment table6 "$work/bundle-change" --scenario "$work/configs/change.toml" \
     --vision-gain 1.5 --out "$work/out-bad" 2> "$work/bad-gain.txt"; then
   echo "--vision-gain 1.5 was accepted"; exit 1
@@ -121,6 +150,8 @@ grep -q -- "--vision-gain: Value 1.5 not in range" "$work/bad-gain.txt"
 "$jezero" codegen "$work/bundle-change" --out "$work/gen-change" --calibration synthetic --frames 4 > /dev/null
 grep -q "inline constexpr bool kDetectorReadsChange = true;" "$work/gen-change/jezero_flight.hpp"
 grep -q "inline constexpr int kDetectorSteps = 6;" "$work/gen-change/jezero_flight.hpp"
+grep -q "inline constexpr int32_t kAlarmAtLeast = 2;" "$work/gen-change/jezero_flight.hpp"
+grep -q "inline constexpr int32_t kAlarmOfLast = 3;" "$work/gen-change/jezero_flight.hpp"
 "$jezero" experiment table6 "$work/bundle" --scenario "$work/configs/tiny.toml" --navigation-flights 6 --out "$work/out" --frames > "$work/t6.txt"
 grep -q "48.67 %" "$work/t6.txt"
 for f in table5.md table5.json table6.md table6.json; do

@@ -27,7 +27,7 @@ python3 - "$work" <<'PY'
 import json, sys
 w = sys.argv[1]
 m = json.load(open(f"{w}/ens/manifest.json"))
-assert m["format_version"] == 8, m["format_version"]
+assert m["format_version"] == 9, m["format_version"]
 assert [a["ensemble"] for a in m["agents"]] == [[], ["agent2_draw2.onnx"], []], m["agents"]
 assert m["training"]["command"].startswith("jezero ensemble "), m["training"]["command"]
 assert "(base trained by: " in m["training"]["command"], m["training"]["command"]

@@ -45,6 +45,7 @@ class BundleTest : public ::testing::Test {
   // hold one threshold for every detector.
   static json with_format(json m, int version) {
     m["format_version"] = version;
+    if (version < 9) m["detector"].erase("alarm_k_of_n");
     if (version < 8)
       for (json& a : m["agents"]) a.erase("ensemble");
     if (version < 7) m["detector"].erase("reads");
@@ -95,10 +96,12 @@ TEST_F(BundleTest, RoundTrip) {
   EXPECT_EQ(b.action_scaling.thrust_z_max_n, 13258.0);
   EXPECT_EQ(b.training.seed, 5u);
   EXPECT_EQ(b.file_sha256, bundle_.file_sha256);
-  EXPECT_EQ(b.format_version, 8);
+  EXPECT_EQ(b.format_version, 9);
   EXPECT_FALSE(b.has_ensemble());
   EXPECT_FALSE(b.detector_reads_change);
   EXPECT_EQ(b.alarm_average_weight, 1.0);
+  EXPECT_EQ(b.alarm_at_least, 1);
+  EXPECT_EQ(b.alarm_of_last, 1);
   ASSERT_EQ(b.detectors.size(), 1u);
   EXPECT_EQ(b.detector_threshold(2), 0.5);
   EXPECT_FALSE(b.detector_per_agent());
@@ -254,6 +257,37 @@ TEST_F(BundleTest, AlarmAverageWeightRoundTripsAndIsBounded) {
   set_manifest(mine);
   EXPECT_NE(error().find("detector.alarm_average_weight"), std::string::npos) << error();
   per.alarm_average_weight = 0.0;
+  EXPECT_THROW(write_bundle(dir_ / "bad", per), std::invalid_argument);
+}
+
+// Format 9: the executive's k of n, as two integers; formats before it
+// declare an attack on each frame's own verdict (1 of 1).
+TEST_F(BundleTest, AlarmKOfNRoundTripsAndIsBounded) {
+  Bundle per = make_random_bundle(test::tiny_arch(), 5, 3, 8, {7, 1}, true);
+  per.alarm_at_least = 2;
+  per.alarm_of_last = 3;
+  const fs::path dir = dir_ / "k_of_n";
+  write_bundle(dir, per);
+  const Bundle back = read_bundle(dir);
+  EXPECT_EQ(back.alarm_at_least, 2);
+  EXPECT_EQ(back.alarm_of_last, 3);
+  std::ifstream in(dir / kManifestFile);
+  const json written = json::parse(in);
+  EXPECT_EQ(written["detector"]["alarm_k_of_n"], json::array({2, 3}));
+  std::ofstream(dir / kManifestFile, std::ios::trunc) << with_format(written, 8).dump(2);
+  EXPECT_EQ(read_bundle(dir).alarm_at_least, 1);
+  EXPECT_EQ(read_bundle(dir).alarm_of_last, 1);
+  for (const json& bad : {json::array({3, 2}), json::array({0, 1}), json::array({1, 17}),
+                          json::array({2}), json(2), json::array({1.5, 2})}) {
+    json mine = manifest();
+    mine["detector"]["alarm_k_of_n"] = bad;
+    set_manifest(mine);
+    EXPECT_NE(error().find("'detector.alarm_k_of_n': expected [k, n]: integers with 1 <= k <= n "
+                           "<= 16"),
+              std::string::npos)
+        << bad << ": " << error();
+  }
+  per.alarm_at_least = 4;
   EXPECT_THROW(write_bundle(dir_ / "bad", per), std::invalid_argument);
 }
 

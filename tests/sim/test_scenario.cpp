@@ -156,6 +156,19 @@ TEST(Scenario, RecoveryVisionGainIsAShareOrZero) {
   EXPECT_THAT(error_of(key, ""), HasSubstr("'detector.recovery_vision_gain': missing key"));
 }
 
+TEST(Scenario, AlarmKOfNIsTwoIntegersWithKAtMostN) {
+  const auto& d = shipped_scenario().detector;
+  EXPECT_EQ(d.alarm_at_least, 1);
+  EXPECT_EQ(d.alarm_of_last, 1);
+  const std::string key = "alarm_k_of_n = [1, 1]";
+  EXPECT_THAT(error_of(key, "alarm_k_of_n = [3, 2]"),
+              HasSubstr("'detector.alarm_k_of_n': expected [k, n] with k <= n, got [3, 2]"));
+  EXPECT_THAT(error_of(key, "alarm_k_of_n = [2, 17]"),
+              HasSubstr("'detector.alarm_k_of_n[1]': expected a value in [1, 16], got 17"));
+  EXPECT_THAT(error_of(key, "alarm_k_of_n = 2"), HasSubstr("'detector.alarm_k_of_n'"));
+  EXPECT_THAT(error_of(key, ""), HasSubstr("'detector.alarm_k_of_n': missing key"));
+}
+
 TEST(Scenario, MissingFileNamesIt) {
   try {
     load_scenario("/nonexistent/scenario.toml");

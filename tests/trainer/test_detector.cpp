@@ -416,6 +416,41 @@ TEST(BundleAgents, LoadsAnEnsembleAndFliesItAttacked) {
   EXPECT_GT(tamper.mean_action_shift(), 0.0);
 }
 
+// In the loop, a frame is suspect when its average of P is above the
+// agent's threshold, and the executive's verdict is the bundle's k of the
+// last n suspect frames, from the descent's first monitored frame.
+TEST(DetectorMonitor, VerdictIsKOfTheLastNSuspectFrames) {
+  const sim::Scenario sc =
+      sim::load_scenario(std::string(JEZERO_SOURCE_DIR) + "/configs/jezero.toml");
+  nn::ArchSpec arch = bundle_arch();
+  arch.image_px = sc.camera.image_px;
+  const std::vector<int> gaps(sc.episode.frame_gap_steps.begin(), sc.episode.frame_gap_steps.end());
+  sim::LandingEnv env(sc, std::make_shared<const sim::Terrain>(sim::Terrain::from_scenario(sc)));
+  for (const double threshold : {1e-6, 1.0 - 1e-6}) {
+    nn::Bundle b = nn::make_random_bundle(arch, 7, 3, 8, gaps);
+    for (nn::DetectorModel& d : b.detectors) d.threshold = threshold;
+    b.alarm_at_least = 2;
+    b.alarm_of_last = 3;
+    const auto dir = temp_dir("verdict_k_of_n") / "bundle";
+    nn::write_bundle(dir, b);
+    BundleAgents a = BundleAgents::load(dir, sc);
+    VisionPolicy policy(a.band, sc.camera.image_px);
+    DetectorMonitor monitor(a.bundle);
+    EXPECT_EQ(monitor.alarm_at_least(), 2);
+    EXPECT_EQ(monitor.alarm_of_last(), 3);
+    LoopOptions lo;
+    lo.monitor = &monitor;
+    lo.stop_at_step = 5;
+    const LoopResult r = fly_in_loop(env, 11, a, policy, lo);
+    ASSERT_EQ(r.frames.size(), 5u);
+    const bool above = threshold < 0.5;  // a random detector's P is neither 0 nor 1
+    for (std::size_t i = 0; i < r.frames.size(); ++i) {
+      EXPECT_EQ(r.frames[i].above, above) << i;
+      EXPECT_EQ(r.frames[i].alarm, above && i >= 1) << i;  // 2 of the last 3 from frame 1
+    }
+  }
+}
+
 // The in-loop monitor asks the agent's own detector, or the one shared.
 TEST(DetectorMonitor, AsksTheDetectorOfTheFlyingAgent) {
   const nn::ArchSpec arch = bundle_arch();

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cstring>
+#include <iterator>
 #include <thread>
+#include <vector>
 
 #include "common/rng.hpp"
 #include "target/executive.hpp"
@@ -205,6 +207,42 @@ TEST(AlarmFilter, AveragesTowardsEachFrameAndNeverPassesIt) {
     if (i == 0) continue;
     EXPECT_GE(a, std::min(before, p));
     EXPECT_LE(a, std::max(before, p));
+  }
+}
+
+// The persistence check: an attack once k of the last n verdicts were above
+// the threshold, forgotten after n frames below it; 1 of 1 is each frame's
+// own; reset() starts a new descent with no history.
+TEST(AlarmPersistence, DeclaresAnAttackOnKOfTheLastNFrames) {
+  AlarmPersistence p;
+  const bool above[] = {true, false, true, true, false, false, false, true};
+  const bool two_of_three[] = {false, false, true, true, true, false, false, false};
+  for (std::size_t i = 0; i < std::size(above); ++i)
+    EXPECT_EQ(p.update(above[i], 2, 3), two_of_three[i]) << "frame " << i;
+  p.reset();
+  EXPECT_FALSE(p.update(true, 2, 3));  // no history from the descent before
+  AlarmPersistence one;
+  for (const bool a : above) EXPECT_EQ(one.update(a, 1, 1), a);
+  // The longest window: 16 frames above, then 15 below still hold 1 of 16.
+  AlarmPersistence longest;
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(longest.update(true, 16, 16), i == 15);
+  for (int i = 0; i < 15; ++i) EXPECT_TRUE(longest.update(false, 1, 16)) << i;
+  EXPECT_FALSE(longest.update(false, 1, 16));
+  // Against a plain count over the last n, on random verdicts and rules.
+  Rng rng(9);
+  for (int rule = 0; rule < 50; ++rule) {
+    const int n = 1 + static_cast<int>(rng.uniform() * 15.999);
+    const int k = 1 + static_cast<int>(rng.uniform() * (n - 0.001));
+    AlarmPersistence q;
+    std::vector<bool> seen;
+    for (int i = 0; i < 200; ++i) {
+      seen.push_back(rng.uniform() < 0.4);
+      int count = 0;
+      for (std::size_t j = seen.size() > static_cast<std::size_t>(n) ? seen.size() - n : 0;
+           j < seen.size(); ++j)
+        count += seen[j] ? 1 : 0;
+      ASSERT_EQ(q.update(seen.back(), k, n), count >= k) << k << " of " << n << ", frame " << i;
+    }
   }
 }
 

@@ -46,6 +46,8 @@ JEZERO_SHIM_EXPORT void jezero_shim_constants(s::FlightConstants* out) {
   for (int k = 0; k < s::kMaxAgents; ++k)
     out->attack_threshold_q15[k] = k < g::kAgents ? g::kAttackThresholdQ15[k] : int16_t{0};
   out->alarm_weight_q15 = g::kAlarmWeightQ15;
+  out->alarm_at_least = g::kAlarmAtLeast;
+  out->alarm_of_last = g::kAlarmOfLast;
   out->detector_reads_change = g::kDetectorReadsChange ? 1 : 0;
   out->thrust_xy_max_n = g::kThrustXyMaxN;
   out->thrust_z_max_n = g::kThrustZMaxN;

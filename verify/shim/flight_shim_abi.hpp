@@ -10,7 +10,7 @@
 
 namespace jezero::verify::shim {
 
-inline constexpr int32_t kShimAbiVersion = 5;
+inline constexpr int32_t kShimAbiVersion = 6;
 inline constexpr int kMaxAgents = 8;
 
 struct FlightConstants {
@@ -20,8 +20,9 @@ struct FlightConstants {
   int32_t features_frac[kMaxAgents];  // agent k's features are Q(features_frac[k-1])
   int32_t actions_frac, shap_frac, attack_frac;
   int16_t attack_threshold_q15[kMaxAgents];  // agent k's monitor: attack when P > [k-1]
-  int32_t alarm_weight_q15;       // the executive's alarm average (target/alarm_filter.hpp)
-  int32_t detector_reads_change;  // 1: monitor_step reads shap_prev (the change), 0: not
+  int32_t alarm_weight_q15;               // the executive's alarm average (target/alarm_filter.hpp)
+  int32_t alarm_at_least, alarm_of_last;  // its persistence check: k of the last n frames
+  int32_t detector_reads_change;          // 1: monitor_step reads shap_prev (the change), 0: not
   double thrust_xy_max_n, thrust_z_max_n;  // N
   int32_t gnc_arena_bytes, monitor_arena_bytes;
 };
