@@ -45,6 +45,7 @@ void register_experiment(CLI::App& app) {
     std::uint64_t seed = 3000000;
     int navigation_flights = 100;
     int confirm_alarms = 1;
+    std::string distrust_on = "suspect";
     bool frames = false;
     std::uint64_t navigation_seed = 3500000;
     std::vector<int> recovery_bands{1, 2, 3};
@@ -79,8 +80,14 @@ void register_experiment(CLI::App& app) {
                  "first seed of those flights (keep it away from --seed's)")
       ->capture_default_str();
   t6->add_option("--confirm-alarms", o->confirm_alarms,
-                 "consecutive alarms before the recovery executive distrusts the camera")
+                 "consecutive suspect frames (or alarms, with --distrust-on alarm) before the "
+                 "recovery executive distrusts the camera")
       ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  t6->add_option("--distrust-on", o->distrust_on,
+                 "what starts the recovery's distrust: each suspect frame (P above the "
+                 "threshold), or only the executive's alarm (the bundle's alarm_k_of_n)")
+      ->check(CLI::IsMember({"suspect", "alarm"}))
       ->capture_default_str();
   t6->add_option("--recovery-bands", o->recovery_bands,
                  "agent bands in which an alarm makes the executive distrust the camera")
@@ -116,6 +123,7 @@ void register_experiment(CLI::App& app) {
     t.navigation_flights = o->navigation_flights;
     t.navigation_seed = o->navigation_seed;
     t.confirm_alarms = o->confirm_alarms;
+    t.distrust_on_alarm = o->distrust_on == "alarm";
     t.recovery_false_alarms = o->recovery_false_alarms;
     if (o->vision_gain >= 0.0) t.vision_gain = o->vision_gain;
     t.recovery_bands = 0;

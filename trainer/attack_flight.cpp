@@ -119,11 +119,13 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
     const bool floor_passed =
         std::isnan(o.recovery_threshold) || fr.p_average > o.recovery_threshold;
     const bool suspect = fr.above && floor_passed;
-    const bool alarm = fr.alarm && floor_passed;
-    alarms_in_row = alarm ? alarms_in_row + 1 : 0;
+    // What starts the distrust: each suspect frame (the default), or only
+    // the executive's alarm, k of the last n.
+    const bool trigger = o.distrust_on_alarm ? fr.alarm && floor_passed : suspect;
+    alarms_in_row = trigger ? alarms_in_row + 1 : 0;
     const bool recovers =
         o.recovery != Recovery::kNone && ((o.recovery_bands >> (fr.agent - 1)) & 1u) != 0;
-    if (recovers && alarm && (distrust_left > 0 || alarms_in_row >= o.confirm_alarms))
+    if (recovers && trigger && (distrust_left > 0 || alarms_in_row >= o.confirm_alarms))
       distrust_left = o.distrust_steps;
     // A suspect frame is not flown either, even before an alarm confirms
     // it: the executive flies its recovery command for that step.

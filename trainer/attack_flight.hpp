@@ -115,10 +115,15 @@ struct LoopOptions {
   bool monitor_only_in_window = false;  // skip SHAP outside the window (cost)
   Recovery recovery = Recovery::kNone;
   int distrust_steps = 0;  // after a confirmed alarm
-  // Consecutive alarms that start the distrust (a persistence check against
-  // the detector's isolated false alarms); while distrusting, one renews. A
-  // suspect frame is never flown: its step flies the recovery command.
+  // Consecutive suspect frames (FrameRecord::above) that start the distrust
+  // (a persistence check against the detector's isolated false alarms);
+  // while distrusting, one renews. A suspect frame is never flown: its step
+  // flies the recovery command.
   int confirm_alarms = 1;
+  // Count the executive's alarms (FrameRecord::alarm, the bundle's k of n)
+  // instead of suspect frames. Measured: it starts the distrust later and
+  // lands fewer attacked descents (docs/attacks-and-detector.md).
+  bool distrust_on_alarm = false;
   // The agent bands (bit k - 1: agent k) in which an alarm makes the
   // executive distrust the camera; elsewhere the agents fly on.
   unsigned recovery_bands = 0b111;

@@ -163,6 +163,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
     lo.recovery = how;
     lo.distrust_steps = dp.recovery_hold_steps;
     lo.confirm_alarms = o.confirm_alarms;
+    lo.distrust_on_alarm = o.distrust_on_alarm;
     lo.recovery_bands = o.recovery_bands;
     lo.recovery_threshold = recovery_threshold;
     lo.navigation = &nav;
@@ -337,7 +338,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   // No kind: the control.
   auto benign_run = [&](const std::string& name, std::optional<sim::BenignKind> kind,
                         double magnitude) {
-    int flights_alarmed = 0;
+    int flights_alarmed = 0, suspects = 0;
     std::pair<int, int> all{};  // {alarms, frames}
     std::map<int, std::pair<int, int>> by_agent;
     for (int i = 0; i < dp.benign_episodes; ++i) {
@@ -359,6 +360,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
       for (const FrameRecord& f : r.frames) {
         if (!f.attacked) continue;
         flight_alarms += f.alarm ? 1 : 0;
+        suspects += f.above ? 1 : 0;
         auto& ag = by_agent[f.agent];
         ag.first += f.alarm ? 1 : 0;
         ++ag.second;
@@ -375,7 +377,10 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
                       {"flights", dp.benign_episodes},
                       {"flights_with_alarm", flights_alarmed},
                       {"by_agent", by_agent_json(by_agent)},
-                      {"false_alarm_rate", rate(all)}});
+                      {"false_alarm_rate", rate(all)},
+                      // What the recovery reacts to (LoopOptions::distrust_on_alarm
+                      // off): frames above the threshold, alarm or not.
+                      {"suspect_rate", rate({suspects, all.second})}});
   };
   benign_run("none (the control: the same windows through an untouched camera)", std::nullopt, 0);
   for (double e : dp.eps_255)
@@ -387,7 +392,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
   progress.finish();
   // The eight perturbations' figures, the control left out.
   std::pair<int, int> pooled{};
-  double rate_sum = 0, worst = 0;
+  double rate_sum = 0, worst = 0, suspect_sum = 0, suspect_worst = 0;
   int kinds = 0;
   for (const auto& row : benign) {
     if (row["control"].get<bool>()) continue;
@@ -395,6 +400,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
     pooled.second += row["frames"].get<int>();
     rate_sum += row["false_alarm_rate"].get<double>();
     worst = std::max(worst, row["false_alarm_rate"].get<double>());
+    suspect_sum += row["suspect_rate"].get<double>();
+    suspect_worst = std::max(suspect_worst, row["suspect_rate"].get<double>());
     ++kinds;
   }
   if (frame_log.on) {
@@ -423,6 +430,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
           {"recovery_hold_steps", dp.recovery_hold_steps},
           {"recovery", "dead reckoning"},
           {"confirm_alarms", o.confirm_alarms},
+          {"distrust_on", o.distrust_on_alarm ? "alarm" : "suspect"},
           {"alarm_k_of_n", {b.alarm_at_least, b.alarm_of_last}},
           {"recovery_bands", o.recovery_bands},
           {"recovery_false_alarms", o.recovery_false_alarms},
@@ -444,6 +452,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
            {{"false_alarm_rate", kinds > 0 ? rate_sum / kinds : 0.0},
             {"pooled_false_alarm_rate", rate(pooled)},
             {"worst_false_alarm_rate", worst},
+            {"suspect_rate", kinds > 0 ? suspect_sum / kinds : 0.0},
+            {"worst_suspect_rate", suspect_worst},
             {"goal", 0.01}}},
           {"wall_time_s", progress.elapsed_s()}};
 }
@@ -563,20 +573,23 @@ std::string table6_markdown(const nlohmann::json& r) {
                      row["action_shift_fgsm"].get<double>(), row["action_shift_pgd"].get<double>(),
                      row["action_shift_random_noise"].get<double>());
   s += "\n### False alarms on benign perturbations (not attacks)\n\n| perturbation | frames | "
-       "false alarms | flights with an alarm | agent 1 | agent 2 | agent 3 |\n"
-       "|---|---|---|---|---|---|---|\n";
+       "false alarms | flights with an alarm | agent 1 | agent 2 | agent 3 | suspect frames |\n"
+       "|---|---|---|---|---|---|---|---|\n";
   for (const auto& row : r["benign"])
-    s += fmt::format("| {} | {} | {} | {} of {} |{}\n", row["perturbation"].get<std::string>(),
+    s += fmt::format("| {} | {} | {} | {} of {} |{} {} |\n", row["perturbation"].get<std::string>(),
                      row["frames"].get<int>(), pct(row["false_alarm_rate"].get<double>()),
                      row["flights_with_alarm"].get<int>(), row["flights"].get<int>(),
-                     agent_cells(row["by_agent"]));
+                     agent_cells(row["by_agent"]), pct(row["suspect_rate"].get<double>()));
   if (r.contains("benign_average")) {
     const auto& ba = r["benign_average"];
     s += fmt::format(
         "\nThe perturbations (not the control) alarm on {} of their frames on average ({} of "
-        "all their frames pooled), {} at worst; the goal is at most {}.\n",
+        "all their frames pooled), {} at worst; the goal is at most {}. Suspect frames (P above "
+        "the threshold, alarm or not: what the recovery reacts to): {} on average, {} at "
+        "worst.\n",
         pct(ba["false_alarm_rate"].get<double>()), pct(ba["pooled_false_alarm_rate"].get<double>()),
-        pct(ba["worst_false_alarm_rate"].get<double>()), pct(ba["goal"].get<double>()));
+        pct(ba["worst_false_alarm_rate"].get<double>()), pct(ba["goal"].get<double>()),
+        pct(ba["suspect_rate"].get<double>()), pct(ba["worst_suspect_rate"].get<double>()));
   }
   return s;
 }

@@ -29,7 +29,8 @@ struct Table6Options {
   std::uint64_t first_seed = 3000000;
   int navigation_flights = 100;  // clean calibration flights of the navigation filter
   std::uint64_t navigation_seed = 3500000;
-  int confirm_alarms = 1;           // consecutive alarms before the executive distrusts the camera
+  int confirm_alarms = 1;  // consecutive suspect frames before the executive distrusts the camera
+  bool distrust_on_alarm = false;   // ...or consecutive alarms (the bundle's k of n)
   unsigned recovery_bands = 0b111;  // bit k - 1: recovery acts in agent k's band
   // The executive's alarm threshold: the P(attack) quantile that gives this
   // share of alarms on the clean calibration flights (0: the detector's own).

@@ -128,9 +128,16 @@ for (kind, eps, _), frames in flights.items():
 for r in t6["rows"]:
     assert correct["%g" % r["eps_255"]] == round(r["detection_accuracy"] * r["frames"]), r
 for b in t6["benign"]:
-    alarms = sum(int(x["alarm"]) for k, fr in flights.items() if k[0] == b["perturbation"]
-                 for x in fr if x["attacked"] == "1")
+    window = [x for k, fr in flights.items() if k[0] == b["perturbation"] for x in fr
+              if x["attacked"] == "1"]
+    alarms = sum(int(x["alarm"]) for x in window)
     assert alarms == b["alarms"], (b["perturbation"], alarms, b["alarms"])
+    # The recovery reacts to every suspect frame, alarm or not.
+    th = t6["thresholds"]
+    suspects = sum(float(x["p_average"]) > th[int(x["agent"]) - 1 if len(th) > 1 else 0]
+                   for x in window)
+    assert round(b["suspect_rate"] * b["frames"]) == suspects, (b, suspects)
+assert t6["distrust_on"] == "suspect", t6["distrust_on"]
 assert nav["vision_gain"] == 0.15 and nav["vision_gain_from"] == "--vision-gain", nav
 gains = {g["vision_gain"] for g in nav["gain_search"]}
 assert 0.15 in gains and len(gains) > 1, gains
