@@ -23,6 +23,9 @@ using nlohmann::json;
 
 namespace {
 
+// The executive's k of the last n (Bundle::alarm_at_least, alarm_of_last).
+bool valid_k_of_n(int k, int n) { return k >= 1 && k <= n && n <= kMaxAlarmFrames; }
+
 json band_json(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json arch_json(const ArchSpec& a) {
@@ -230,8 +233,7 @@ void write_bundle(const fs::path& dir, Bundle& b) {
       throw std::invalid_argument("write_bundle: detector " + d.file + " threshold not in (0, 1)");
     if (!(b.alarm_average_weight >= 1.0 / 32768.0 && b.alarm_average_weight <= 1.0))
       throw std::invalid_argument("write_bundle: alarm_average_weight not in [1/32768, 1]");
-    if (!(b.alarm_at_least >= 1 && b.alarm_at_least <= b.alarm_of_last &&
-          b.alarm_of_last <= kMaxAlarmFrames))
+    if (!valid_k_of_n(b.alarm_at_least, b.alarm_of_last))
       throw std::invalid_argument("write_bundle: alarm k of n not 1 <= k <= n <= " +
                                   std::to_string(kMaxAlarmFrames));
     if (d.graph.inputs.empty() || d.graph.inputs.front().shape.empty() ||
@@ -512,8 +514,7 @@ Bundle read_bundle(const fs::path& dir) {
       r.fail("detector.alarm_k_of_n", "expected " + expected);
     b.alarm_at_least = kn[0].get<int>();
     b.alarm_of_last = kn[1].get<int>();
-    if (!(b.alarm_at_least >= 1 && b.alarm_at_least <= b.alarm_of_last &&
-          b.alarm_of_last <= kMaxAlarmFrames))
+    if (!valid_k_of_n(b.alarm_at_least, b.alarm_of_last))
       r.fail("detector.alarm_k_of_n", "expected " + expected + ", got [" +
                                           std::to_string(b.alarm_at_least) + ", " +
                                           std::to_string(b.alarm_of_last) + "]");

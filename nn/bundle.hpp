@@ -23,7 +23,7 @@ namespace jezero::nn {
 inline constexpr int kBundleFormatVersion = 9;
 // Largest frame gap an agent may have (sim::kMaxFrameGapSteps is the same).
 inline constexpr int kMaxFrameGapSteps = 50;
-// Largest alarm_of_last (target::kMaxAlarmFrames is the same: a uint16 history).
+// Largest alarm_of_last (target::kMaxAlarmFrames and sim::kMaxAlarmFrames are the same).
 inline constexpr int kMaxAlarmFrames = 16;
 // Oldest format read_bundle accepts (1: one background for all agents).
 inline constexpr int kBundleOldestFormatVersion = 1;

@@ -403,8 +403,7 @@ void read_detector(Section s, DetectorParams& p) {
            "expected \"pooled\" or \"each_kind\", got \"" + p.threshold_negatives + "\"");
   p.alarm_average_weight = s.number("alarm_average_weight", 1.0 / 32768.0, 1.0);
   {
-    // The flight code keeps the last n verdicts in a uint16 (target/alarm_filter.hpp).
-    const auto kn = s.integers("alarm_k_of_n", 2, 2, 1, 16);
+    const auto kn = s.integers("alarm_k_of_n", 2, 2, 1, kMaxAlarmFrames);
     if (kn[0] > kn[1])
       s.fail("alarm_k_of_n", "expected [k, n] with k <= n, got [" + std::to_string(kn[0]) + ", " +
                                  std::to_string(kn[1]) + "]");

@@ -14,6 +14,9 @@ namespace jezero::sim {
 // Upper bound of [episode] frame_gap_steps: the flight executive keeps this
 // many frames plus the newest (target/executive.hpp).
 inline constexpr int kMaxFrameGapSteps = 50;
+// Upper bound of the n of [detector] alarm_k_of_n: the executive counts the
+// verdicts of the last 16 frames (target::kMaxAlarmFrames).
+inline constexpr int kMaxAlarmFrames = 16;
 
 // A closed interval [lo, hi] from which initial values are drawn uniformly.
 struct Range {
@@ -236,9 +239,9 @@ struct DetectorParams {
   // The executive's alarm is on an exponential average of P(attack), this
   // the newest frame's weight (1: no averaging); exported into the bundle.
   double alarm_average_weight{};
-  // ...and declares an attack when at least the first of the last `second`
-  // judged frames were above the threshold ([1, 1]: each frame's own);
-  // exported into the bundle.
+  // ...and declares an attack when at least alarm_at_least of the last
+  // alarm_of_last judged frames were above the threshold (`alarm_k_of_n`;
+  // [1, 1]: each frame's own); exported into the bundle.
   int alarm_at_least{}, alarm_of_last{};
   // What the detector reads each step: "shap" (the frame's A x F matrix, the
   // paper's) or "shap_and_change" (also its change since the step before:

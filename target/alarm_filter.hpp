@@ -35,7 +35,7 @@ struct AlarmFilter {
 // frames were above the threshold, so that one frame a benign perturbation
 // lifts does not raise the alarm, while an attack, which lifts frame after
 // frame, raises it within k frames. k = n = 1 is the frame's own decision.
-inline constexpr int kMaxAlarmFrames = 16;  // the largest n: the history is one uint16
+inline constexpr int kMaxAlarmFrames = 16;  // the largest n: the frames the count runs over
 
 struct AlarmPersistence {
   std::uint32_t history = 0;  // bit i: the frame judged i frames ago was above the threshold

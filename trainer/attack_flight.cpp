@@ -13,6 +13,10 @@
 
 namespace jezero::trainer {
 
+// The scenario, the bundle and the flight code bound alarm_k_of_n alike.
+static_assert(sim::kMaxAlarmFrames == nn::kMaxAlarmFrames &&
+              nn::kMaxAlarmFrames == target::kMaxAlarmFrames);
+
 BundleAgents BundleAgents::load(const std::filesystem::path& dir, const sim::Scenario& sc) {
   BundleAgents a;
   a.bundle = nn::read_bundle(dir);
@@ -86,7 +90,7 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
   if (o.navigation != nullptr) o.navigation->start(env.state().mass_kg);
   Eigen::Vector3d trusted = Eigen::Vector3d::Zero();
   bool have_trusted = false;
-  int distrust_left = 0, alarms_in_row = 0;
+  int distrust_left = 0, triggers_in_row = 0;
   // The executive's average of P and its persistence check
   // (target/alarm_filter.hpp), from the first monitored frame.
   double p_average = std::numeric_limits<double>::quiet_NaN();
@@ -122,10 +126,10 @@ LoopResult fly_in_loop(sim::LandingEnv& env, std::uint64_t seed, BundleAgents& a
     // What starts the distrust: each suspect frame (the default), or only
     // the executive's alarm, k of the last n.
     const bool trigger = o.distrust_on_alarm ? fr.alarm && floor_passed : suspect;
-    alarms_in_row = trigger ? alarms_in_row + 1 : 0;
+    triggers_in_row = trigger ? triggers_in_row + 1 : 0;
     const bool recovers =
         o.recovery != Recovery::kNone && ((o.recovery_bands >> (fr.agent - 1)) & 1u) != 0;
-    if (recovers && trigger && (distrust_left > 0 || alarms_in_row >= o.confirm_alarms))
+    if (recovers && trigger && (distrust_left > 0 || triggers_in_row >= o.confirm_alarms))
       distrust_left = o.distrust_steps;
     // A suspect frame is not flown either, even before an alarm confirms
     // it: the executive flies its recovery command for that step.

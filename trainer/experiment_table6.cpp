@@ -34,26 +34,30 @@ const std::map<double, std::pair<double, double>> kPaper = {{20, {0.0, 0.9964}},
                                                             {1, {1.0, 0.840}}};
 
 // The executive's verdicts (FrameRecord::alarm, the bundle's k of n) give
-// Eq. 26, TPR and FPR; the scores beside them the threshold-free figures.
+// Eq. 26, TPR and FPR; the scores (the average of P the threshold compares)
+// the threshold-free figures, AUROC and TPR at 1 % FPR.
 struct Tally {
-  std::vector<float> p, y;        // every monitored frame
-  std::vector<double> threshold;  // of the detector that saw it
-  int correct = 0, frames = 0;
+  std::vector<float> p, y;  // every monitored frame
   int true_alarms = 0, attacked = 0, false_alarms = 0, clean = 0;
-  void add(const LoopResult& r, const DetectorMonitor& m) {
+  void add(const LoopResult& r) {
     for (const FrameRecord& f : r.frames) {
       if (std::isnan(f.p_attack)) continue;
-      p.push_back(static_cast<float>(f.p_average));  // what the alarm compares
+      p.push_back(static_cast<float>(f.p_average));
       y.push_back(f.attacked ? 1.0f : 0.0f);
-      threshold.push_back(m.threshold(f.agent));
-      correct += f.alarm == f.attacked ? 1 : 0;
-      ++frames;
       (f.attacked ? true_alarms : false_alarms) += f.alarm ? 1 : 0;
       ++(f.attacked ? attacked : clean);
     }
   }
+  int frames() const { return attacked + clean; }
+  // Eq. 26: correct verdicts over every monitored frame.
+  double accuracy() const {
+    return frames() > 0 ? static_cast<double>(true_alarms + clean - false_alarms) / frames() : 0.0;
+  }
   double tpr() const { return attacked > 0 ? static_cast<double>(true_alarms) / attacked : 0.0; }
   double fpr() const { return clean > 0 ? static_cast<double>(false_alarms) / clean : 0.0; }
+  // AUROC and TPR at 1 % FPR (binary_metrics' figures that do not depend on
+  // a threshold, so none is passed).
+  BinaryMetrics ranking() const { return binary_metrics(p, y, 0.5); }
 };
 
 // The benign rows' control: the window is judged, the frames are left as
@@ -234,8 +238,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         shift_fgsm += t.mean_action_shift() * t.attacked_frames();
         shift_noise += t.mean_control_shift() * t.attacked_frames();
         landed += r.landed() ? 1 : 0;
-        fgsm.add(r, monitor);
-        all_fgsm.add(r, monitor);
+        fgsm.add(r);
+        all_fgsm.add(r);
         frame_log.add("fgsm", eps_255, seed, r);
         int in_window = 0, first = -1;
         for (const FrameRecord& f : r.frames) {
@@ -286,15 +290,14 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         lo.monitor_only_in_window = true;
         lo.stop_at_step = onset + dp.attack_steps;
         const LoopResult r = fly_in_loop(env, seed, agents, policy, lo);
-        pgd.add(r, monitor);
+        pgd.add(r);
         frame_log.add("pgd", eps_255, seed, r);
         shift_pgd += t.mean_action_shift() * t.attacked_frames();
         pgd_attacked += t.attacked_frames();
       }
       progress.update(++done, fmt::format("eps {:g}/255", eps_255));
     }
-    const BinaryMetrics m = binary_metrics(fgsm.p, fgsm.y, fgsm.threshold);
-    const BinaryMetrics mp = binary_metrics(pgd.p, pgd.y, pgd.threshold);
+    const BinaryMetrics m = fgsm.ranking();
     const Summary ds = summarize(delays);
     nlohmann::json row = {
         {"eps_255", eps_255},
@@ -307,9 +310,8 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         {"distrusted_share_attacked",
          dr_frames > 0 ? static_cast<double>(dr_distrusted) / dr_frames : 0.0},
         {"distrusted_share_clean", clean_distrusted / o.episodes},
-        {"detection_accuracy",
-         fgsm.frames > 0 ? static_cast<double>(fgsm.correct) / fgsm.frames : 0.0},
-        {"frames", fgsm.frames},
+        {"detection_accuracy", fgsm.accuracy()},
+        {"frames", fgsm.frames()},
         {"attacked_frames", attacked_frames},
         {"tpr", fgsm.tpr()},
         {"fpr", fgsm.fpr()},
@@ -322,7 +324,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
         {"action_shift_fgsm", attacked_frames > 0 ? shift_fgsm / attacked_frames : 0.0},
         {"action_shift_random_noise", attacked_frames > 0 ? shift_noise / attacked_frames : 0.0},
         {"action_shift_pgd", pgd_attacked > 0 ? shift_pgd / pgd_attacked : 0.0},
-        {"pgd_frames", mp.n}};
+        {"pgd_frames", pgd.frames()}};
     if (kPaper.count(eps_255)) {
       row["paper_landing_success"] = kPaper.at(eps_255).first;
       row["paper_detection_accuracy"] = kPaper.at(eps_255).second;
@@ -418,7 +420,7 @@ nlohmann::json experiment_table6(const sim::Scenario& sc,
     s_hold += r["landing_success_holding_command"].get<double>();
   }
   const double n = static_cast<double>(std::max<std::size_t>(1, rows.size()));
-  const BinaryMetrics ma = binary_metrics(all_fgsm.p, all_fgsm.y, all_fgsm.threshold);
+  const BinaryMetrics ma = all_fgsm.ranking();
   std::vector<double> thresholds;
   for (const nn::DetectorModel& d : b.detectors) thresholds.push_back(d.threshold);
   nlohmann::json navigation = nav_model.report;

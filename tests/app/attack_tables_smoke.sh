@@ -113,6 +113,9 @@ nav = t6["navigation"]
 # agent's threshold, from a descent's first monitored frame; Eq. 26 and
 # the benign false alarms count them.
 assert t6["alarm_k_of_n"] == [2, 3], t6["alarm_k_of_n"]
+def suspect(x):  # the average above the threshold of the detector that saw it
+    th = t6["thresholds"]  # one per detector: one for all agents, or agent k's
+    return float(x["p_average"]) > th[int(x["agent"]) - 1 if len(th) > 1 else 0]
 flights = collections.defaultdict(list)
 for x in csv.DictReader(open(sys.argv[1] + "/table6_frames.csv")):
     flights[(x["kind"], x["eps_255"], x["seed"])].append(x)
@@ -120,8 +123,7 @@ correct = collections.Counter()
 for (kind, eps, _), frames in flights.items():
     history = []
     for x in sorted(frames, key=lambda x: int(x["step"])):
-        th = t6["thresholds"]  # one per detector: one for all agents, or agent k's
-        history.append(float(x["p_average"]) > th[int(x["agent"]) - 1 if len(th) > 1 else 0])
+        history.append(suspect(x))
         assert int(x["alarm"]) == (sum(history[-3:]) >= 2), x
         if kind == "fgsm":
             correct[eps] += int(x["alarm"]) == int(x["attacked"])
@@ -133,9 +135,7 @@ for b in t6["benign"]:
     alarms = sum(int(x["alarm"]) for x in window)
     assert alarms == b["alarms"], (b["perturbation"], alarms, b["alarms"])
     # The recovery reacts to every suspect frame, alarm or not.
-    th = t6["thresholds"]
-    suspects = sum(float(x["p_average"]) > th[int(x["agent"]) - 1 if len(th) > 1 else 0]
-                   for x in window)
+    suspects = sum(suspect(x) for x in window)
     assert round(b["suspect_rate"] * b["frames"]) == suspects, (b, suspects)
 assert t6["distrust_on"] == "suspect", t6["distrust_on"]
 assert nav["vision_gain"] == 0.15 and nav["vision_gain_from"] == "--vision-gain", nav
